@@ -1,0 +1,37 @@
+# Jupyter Book 1.x configuration (Sphinx-based); build with `jupyter-book build . -W --keep-going`
+title: "gravalign: INS alignment with 3D gravimetry"
+author: the gravalign developers
+copyright: "2026"
+only_build_toc_files: true
+exclude_patterns: [_build, .venv, "**.ipynb_checkpoints", README.md, bench, tests, .pytest_cache, "**/.pytest_cache", gravalign, "*.egg-info"]
+
+execute:
+  execute_notebooks: force      # every chapter runs at every build; nothing is cached in CI
+  timeout: 600
+  allow_errors: false
+  stderr_output: remove-warn
+
+parse:
+  myst_enable_extensions: [dollarmath, amsmath, colon_fence, deflist, substitution]
+
+bibtex_bibfiles:
+  - book/references.bib
+
+html:
+  use_repository_button: false
+  use_issues_button: false
+  use_edit_page_button: false
+  home_page_in_navbar: true
+
+launch_buttons:
+  notebook_interface: jupyterlab
+  binderhub_url: ""
+  thebe: false
+
+sphinx:
+  config:
+    bibtex_reference_style: label
+    html_show_copyright: false
+    suppress_warnings: ["mystnb.unknown_mime_type"]
+    nb_execution_show_tb: true
+    nb_merge_streams: true

@@ -1,0 +1,29 @@
+"""gravalign: INS alignment on a fixed base with 3D gravimetry (Devyatisilny & Chislov).
+
+Public API (see the book for the story behind each piece):
+
+* parameters: :class:`Site`, :class:`Sensors`, :class:`Gnss`, :class:`Experiment`
+* precision: :class:`Precision`
+* model (eqs. (3)-(6)): :func:`continuous_model`, :func:`variants`, :func:`get_variant`
+* discretisation (eqs. (7)-(8)): :func:`discretise`
+"""
+from .params import Experiment, Gnss, Sensors, Site, deg_per_hour, mgal, micro_g
+from .precision import FLOAT64, Precision
+from .variants import VARIANTS, Variant, get_variant, register_variant
+from .model import ContinuousModel, continuous_model, state_names, state_index
+from .discretisation import DiscreteModel, discretise
+from . import figures
+
+
+def variants() -> dict:
+    """Registered model variants: name -> one-line description."""
+    return {k: v.description for k, v in VARIANTS.items()}
+
+
+__all__ = [
+    "Experiment", "Gnss", "Sensors", "Site", "deg_per_hour", "mgal", "micro_g",
+    "FLOAT64", "Precision", "VARIANTS", "Variant", "get_variant", "register_variant",
+    "variants", "ContinuousModel", "continuous_model", "state_names", "state_index",
+    "DiscreteModel", "discretise",
+]
+__version__ = "0.1.0"

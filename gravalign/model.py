@@ -1,0 +1,198 @@
+"""The continuous-time error model of eqs. (3)-(6) and the residuals (4).
+
+State order as in the paper (Sec. 1, after eq. (6)):
+``x = (dq1..3, dp1..3, beta1..3, g1..3, v1..3, f1..3)``, dim 18.
+The 2D variant deletes dq3, dp3, g3, f3 and the residuals J3^q, J3^p, together
+with every term that contains them (paper, text after eq. (6)): 14 states, 4 residuals.
+
+Frame ``ox`` is geographic: ox1 east, ox2 north, ox3 along q (up).  On a fixed base
+``w = (0, u cos phi, u sin phi)``, ``q = (0, 0, R)`` and ``p = w x q`` (so that
+q' = Omega q + p = 0, eq. (1)).  ``Omega_ik = -e_ijk w_j``, i.e. ``Omega a = -w x a``.
+
+One function builds everything, for float64 or mpmath (:class:`~gravalign.precision.Precision`),
+for every :class:`~gravalign.variants.Variant` and for both dimensions.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Experiment
+from .precision import FLOAT64, Precision
+from .variants import Variant, get_variant
+
+__all__ = [
+    "STATE_NAMES_3D", "MEAS_NAMES_3D", "DELETED_2D_STATES", "DELETED_2D_MEAS",
+    "ContinuousModel", "continuous_model", "skew", "fixed_base_vectors", "state_names",
+    "state_index",
+]
+
+STATE_NAMES_3D = tuple(f"{b}{i}" for b in ("dq", "dp", "beta", "g", "v", "f") for i in (1, 2, 3))
+MEAS_NAMES_3D = ("Jq1", "Jq2", "Jq3", "Jp1", "Jp2", "Jp3")
+NOISE_NAMES_3D = ("uv1", "uv2", "uv3", "uf1", "uf2", "uf3")
+DELETED_2D_STATES = ("dq3", "dp3", "g3", "f3")
+DELETED_2D_MEAS = ("Jq3", "Jp3")
+DELETED_2D_NOISE = ("uf3",)
+
+
+def state_names(dims: int = 3) -> tuple[str, ...]:
+    """State names in the paper's order for ``dims`` = 3 (18 states) or 2 (14 states)."""
+    if dims == 3:
+        return STATE_NAMES_3D
+    if dims == 2:
+        return tuple(s for s in STATE_NAMES_3D if s not in DELETED_2D_STATES)
+    raise ValueError(f"dims must be 2 or 3, got {dims!r}")
+
+
+def state_index(name: str, dims: int = 3) -> int:
+    """Position of a named state (e.g. ``"g2"``) in the state vector."""
+    names = state_names(dims)
+    if name not in names:
+        raise ValueError(f"state must be one of {list(names)}, got {name!r}")
+    return names.index(name)
+
+
+def skew(a) -> np.ndarray:
+    """Matrix [a x] with [a x] b = a x b, i.e. (a x)_ik = e_ijk a_j (paper's Q_ik = e_ijk q_j)."""
+    a1, a2, a3 = a
+    z = a1 * 0
+    return np.array([[z, -a3, a2], [a3, z, -a1], [-a2, a1, z]], dtype=np.asarray(a).dtype)
+
+
+def fixed_base_vectors(exp: Experiment, prec: Precision = FLOAT64):
+    """w, q, p on the fixed base, in ox (SI), as arrays of the working type.
+
+    w = (0, u cos phi, u sin phi) (Sec. 1), q = (0, 0, R), p = w x q.
+    """
+    c, s = prec.cos_sin_deg(exp.site.latitude)
+    u = prec.num(exp.site.earth_rate)
+    R = prec.num(exp.site.radius)
+    zero = prec.num(0)
+    w = np.array([zero, u * c, u * s], dtype=prec.dtype)
+    q = np.array([zero, zero, R], dtype=prec.dtype)
+    p = skew(w) @ q
+    return w, q, p
+
+
+@dataclass(frozen=True)
+class ContinuousModel:
+    """x' = F x + Gw u,  J = H x + eps,  E[u u^T] = I delta(t - s),  cov(eps) = R.
+
+    Attributes
+    ----------
+    F : (n, n) array, 1/s               -- eqs. (3), (5), (6)
+    Gw : (n, m) array                   -- noise input of eq. (6): sqrt(2 lam) sig
+    Qc : (n, n) array                   -- spectral density Gw Gw^T
+    H : (l, n) array                    -- coefficients of eq. (4)
+    R : (l, l) array, m^2 and m^2/s^2   -- covariance of (eps^q, eps^p); rank 3
+    E : (l, 3) array                    -- eps = E eps^q (the rank-3 structure of R)
+    state_names, meas_names, noise_names : tuples of str
+    variant : Variant ; dims : int ; precision : Precision
+    """
+
+    F: np.ndarray
+    Gw: np.ndarray
+    Qc: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    E: np.ndarray
+    state_names: tuple
+    meas_names: tuple
+    noise_names: tuple
+    variant: Variant
+    dims: int
+    precision: Precision
+
+    @property
+    def n(self) -> int:
+        return self.F.shape[0]
+
+
+def continuous_model(exp: Experiment, precision: Precision | int | None = None,
+                     variant: str | Variant | None = None, dims: int | None = None) -> ContinuousModel:
+    """Build F, Gw, Qc, H, R of eqs. (3)-(6) for an experiment.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site, sensors, GNSS; its ``variant`` and ``dims`` are used unless overridden.
+    precision : Precision, int or None
+        ``None``/FLOAT64 for float64, an int for that many mpmath digits.
+    variant, dims : optional overrides of ``exp.variant`` and ``exp.dims``.
+
+    Returns
+    -------
+    ContinuousModel
+    """
+    prec = precision if isinstance(precision, Precision) else Precision(precision)
+    var = get_variant(variant if variant is not None else exp.variant)
+    dims = exp.dims if dims is None else dims
+    if dims not in (2, 3):
+        raise ValueError(f"dims must be 2 or 3, got {dims!r}")
+    with prec.context():
+        return _build(exp, prec, var, dims)
+
+
+def _build(exp: Experiment, prec: Precision, var: Variant, dims: int) -> ContinuousModel:
+    w, q, p = fixed_base_vectors(exp, prec)
+    Om = -skew(w)                    # Omega_ik = -e_ijk w_j
+    Q = skew(q)                      # Q_ik = e_ijk q_j
+    P = skew(p)                      # P_ik = e_ijk p_j
+    W = skew(Q @ w)                  # W_ik = e_imk Q_ms w_s  (W beta = (q x w) x beta)
+    I3 = prec.eye(3)
+    n, dq, dp, be, g, v, f = 18, 0, 3, 6, 9, 12, 15
+    F = prec.zeros(n, n)
+
+    def put(A, r, c, B):
+        A[r:r + B.shape[0], c:c + B.shape[1]] = B
+
+    # eq. (3)
+    put(F, dq, dq, Om); put(F, dq, dp, I3); put(F, dq, v, Q)
+    put(F, dp, dp, Om); put(F, dp, g, I3); put(F, dp, f, I3); put(F, dp, v, P)
+    put(F, be, be, Om); put(F, be, v, I3)
+    # terms eq. (5) drops, kept by some variants
+    R_ = prec.num(exp.site.radius)
+    gm = prec.num(exp.site.gm)
+    if var.gravity_gradient:
+        k = gm / R_ ** 3                      # central field: Gamma = (GM/R^3) (3 e3 e3^T - I)
+        Gam = prec.zeros(3, 3)
+        Gam[0, 0] = -k; Gam[1, 1] = -k; Gam[2, 2] = 2 * k
+        put(F, dp, dq, Gam)
+    if var.tilt:
+        G0 = np.array([prec.num(0), prec.num(0), -gm / R_ ** 2], dtype=prec.dtype)
+        put(F, dp, be, skew(G0))             # G0 x beta
+    # eq. (6): g' = 0; v' = -lam v + sqrt(2 lam) sig u;  f' likewise
+    s = exp.sensors
+    Gw = prec.zeros(n, 6)
+    for i in range(3):
+        lv, lf = prec.num(s.lam_v[i]), prec.num(s.lam_f[i])
+        F[v + i, v + i] = -lv
+        F[f + i, f + i] = -lf
+        Gw[v + i, i] = prec.sqrt(2 * lv) * prec.num(s.sig_v[i])
+        Gw[f + i, 3 + i] = prec.sqrt(2 * lf) * prec.num(s.sig_f[i])
+    # eq. (4)
+    H = prec.zeros(6, n)
+    put(H, 0, dq, I3); put(H, 0, be, -Q)
+    put(H, 3, dp, I3); put(H, 3, be, var.jp_beta_sign * W)
+    E = prec.zeros(6, 3)
+    put(E, 0, 0, I3); put(E, 3, 0, var.epsp_sign * Om)      # eps^p = s Omega eps^q
+    Sq = prec.zeros(3, 3)
+    for i in range(3):
+        Sq[i, i] = prec.num(exp.gnss.sigma_q[i]) ** 2
+    Rm = E @ Sq @ E.T
+
+    names, meas, noise = STATE_NAMES_3D, MEAS_NAMES_3D, NOISE_NAMES_3D
+    if dims == 2:
+        ks = [i for i, nm in enumerate(names) if nm not in DELETED_2D_STATES]
+        km = [i for i, nm in enumerate(meas) if nm not in DELETED_2D_MEAS]
+        ku = [i for i, nm in enumerate(noise) if nm not in DELETED_2D_NOISE]
+        F, Gw, H = F[np.ix_(ks, ks)], Gw[np.ix_(ks, ku)], H[np.ix_(km, ks)]
+        Rm, E = Rm[np.ix_(km, km)], E[km, :]
+        names = tuple(names[i] for i in ks)
+        meas = tuple(meas[i] for i in km)
+        noise = tuple(noise[i] for i in ku)
+    Qc = Gw @ Gw.T
+    return ContinuousModel(F=F, Gw=Gw, Qc=Qc, H=H, R=Rm, E=E, state_names=names,
+                           meas_names=meas, noise_names=noise, variant=var, dims=dims,
+                           precision=prec)

@@ -1,0 +1,138 @@
+"""Precision as a parameter: one model definition serves float64 and mpmath.
+
+A :class:`Precision` turns numbers into the working type and builds arrays of it:
+``Precision(None)`` is IEEE double (numpy ``float64``); ``Precision(50)`` is mpmath
+with 50 significant decimal digits, stored in numpy ``object`` arrays so that the
+same ``+``, ``*`` and ``@`` expressions of the model work for both.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mpmath
+import numpy as np
+
+from .params import check_digits
+
+__all__ = ["Precision", "FLOAT64", "to_float", "to_mp_matrix", "from_mp_matrix"]
+
+
+@dataclass(frozen=True)
+class Precision:
+    """Working precision.
+
+    Parameters
+    ----------
+    dps : int or None
+        ``None`` for float64; otherwise significant decimal digits (>= 16) for mpmath.
+    """
+
+    dps: int | None = None
+
+    def __post_init__(self) -> None:
+        if self.dps is not None:
+            object.__setattr__(self, "dps", check_digits("dps", self.dps))
+
+    @property
+    def is_float(self) -> bool:
+        return self.dps is None
+
+    @property
+    def dtype(self):
+        return np.float64 if self.is_float else object
+
+    def context(self):
+        """Context manager setting mpmath's working precision (no-op for float64)."""
+        if self.is_float:
+            import contextlib
+            return contextlib.nullcontext()
+        return mpmath.workdps(self.dps)
+
+    # scalars -----------------------------------------------------------------
+    def num(self, x):
+        """Convert a number; floats are read through their shortest decimal repr,
+        so that ``1e-5`` becomes the decimal 1e-5 and not its binary neighbour."""
+        if self.is_float:
+            return float(x)
+        if isinstance(x, mpmath.mpf):
+            return +x
+        if isinstance(x, float):
+            return mpmath.mpf(repr(x))
+        return mpmath.mpf(x)
+
+    @property
+    def pi(self):
+        return math.pi if self.is_float else +mpmath.pi
+
+    def sin(self, x):
+        return math.sin(x) if self.is_float else mpmath.sin(x)
+
+    def cos(self, x):
+        return math.cos(x) if self.is_float else mpmath.cos(x)
+
+    def sqrt(self, x):
+        return math.sqrt(x) if self.is_float else mpmath.sqrt(x)
+
+    def radians(self, deg):
+        """Degrees to radians; exact at +-90 deg (cos = 0 exactly at the pole)."""
+        d = self.num(deg)
+        return d * self.pi / 180
+
+    def cos_sin_deg(self, deg):
+        """(cos, sin) of a latitude in degrees, with cos(+-90) = 0 and sin(0) = 0 exactly."""
+        d = float(deg)
+        if abs(d) == 90.0:
+            return self.num(0), self.num(math.copysign(1.0, d))
+        if d == 0.0:
+            return self.num(1), self.num(0)
+        r = self.radians(deg)
+        return self.cos(r), self.sin(r)
+
+    # arrays ------------------------------------------------------------------
+    def zeros(self, n: int, m: int | None = None) -> np.ndarray:
+        shape = (n,) if m is None else (n, m)
+        if self.is_float:
+            return np.zeros(shape)
+        a = np.empty(shape, dtype=object)
+        a.fill(mpmath.mpf(0))
+        return a
+
+    def eye(self, n: int) -> np.ndarray:
+        a = self.zeros(n, n)
+        for i in range(n):
+            a[i, i] = self.num(1)
+        return a
+
+    def array(self, values) -> np.ndarray:
+        arr = np.asarray(values, dtype=object)
+        out = np.empty(arr.shape, dtype=self.dtype)
+        for idx, x in np.ndenumerate(arr):
+            out[idx] = self.num(x)
+        return out
+
+
+FLOAT64 = Precision(None)
+
+
+def to_float(a) -> np.ndarray:
+    """Any array of numbers (float, mpf, object) -> float64 ndarray."""
+    if isinstance(a, mpmath.matrix):
+        a = from_mp_matrix(a)
+    return np.asarray(np.vectorize(float, otypes=[float])(np.asarray(a, dtype=object)), dtype=float) \
+        if np.asarray(a).dtype == object else np.asarray(a, dtype=float)
+
+
+def to_mp_matrix(a: np.ndarray) -> mpmath.matrix:
+    """2-D numpy array (object or float) -> mpmath.matrix at the current precision."""
+    a = np.asarray(a)
+    return mpmath.matrix([[x if isinstance(x, mpmath.mpf) else mpmath.mpf(x) for x in row] for row in a])
+
+
+def from_mp_matrix(m: mpmath.matrix) -> np.ndarray:
+    """mpmath.matrix -> numpy object array of mpf."""
+    out = np.empty((m.rows, m.cols), dtype=object)
+    for i in range(m.rows):
+        for j in range(m.cols):
+            out[i, j] = m[i, j]
+    return out

@@ -1,0 +1,76 @@
+"""Every validation path raises a ValueError that names the parameter and its range."""
+import math
+import subprocess
+import sys
+
+import pytest
+
+import gravalign as ga
+
+
+@pytest.mark.parametrize("kwargs,needle", [
+    (dict(latitude=90.5), "latitude must lie in [-90.0, 90.0]"),
+    (dict(latitude=-91), "latitude must lie in [-90.0, 90.0]"),
+    (dict(latitude=math.nan), "latitude must be finite"),
+    (dict(latitude=math.inf), "latitude must be finite"),
+    (dict(radius=-1.0), "radius must be > 0"),
+    (dict(earth_rate=0.0), "earth_rate must be > 0"),
+    (dict(earth_rate=math.nan), "earth_rate must be finite"),
+    (dict(h=0.0), "h must be > 0"),
+    (dict(h=-20.0), "h must be > 0"),
+    (dict(h=math.inf), "h must be finite"),
+    (dict(sigma_q=-0.1), "sigma_q must be >= 0"),
+    (dict(sig_v=-1e-9), "sig_v must be >= 0"),
+    (dict(lam_f=-1e-6), "lam_f must be >= 0"),
+    (dict(lam_v=[1e-5, math.nan, 1e-5]), "lam_v[1] must be finite"),
+    (dict(sig_f=[1e-6, 1e-6]), "sig_f must have 3 components"),
+    (dict(variant="nope"), "variant must be one of"),
+    (dict(dims=4), "dims must be 2 or 3"),
+])
+def test_experiment_validation(kwargs, needle):
+    with pytest.raises(ValueError) as ei:
+        ga.Experiment.paper(**kwargs)
+    assert needle in str(ei.value)
+
+
+@pytest.mark.parametrize("dps,needle", [(10, "dps must lie in [16"), (15.5, "dps must be an integer"),
+                                         (True, "dps must be an integer")])
+def test_too_few_digits(dps, needle):
+    with pytest.raises(ValueError) as ei:
+        ga.Precision(dps)
+    assert needle in str(ei.value)
+
+
+def test_discretise_rejects_bad_step():
+    m = ga.continuous_model(ga.Experiment.paper())
+    for h in (0.0, -1.0, math.nan):
+        with pytest.raises(ValueError, match="h must"):
+            ga.discretise(m, h)
+
+
+def test_unit_helpers():
+    assert ga.deg_per_hour(0.001) == pytest.approx(4.8481368e-9, rel=1e-7)
+    assert ga.mgal(100) == pytest.approx(1e-3)
+    assert ga.micro_g(1) == pytest.approx(9.80665e-6)
+
+
+def test_pole_is_a_legitimate_input():
+    e = ga.Experiment.paper(latitude=90)
+    assert e.site.at_pole
+    ga.continuous_model(e)
+
+
+def run_cli(*args):
+    return subprocess.run([sys.executable, "-m", "gravalign", *args], capture_output=True, text=True)
+
+
+@pytest.mark.parametrize("args,needle", [
+    (("model", "--latitude", "120"), "latitude must lie in"),
+    (("model", "--radius", "-5"), "radius must be > 0"),
+    (("model", "--earth-rate", "nan"), "earth_rate must be finite"),
+    (("model", "--variant", "zzz"), "variant must be one of"),
+])
+def test_cli_bad_values_exit_nonzero(args, needle):
+    r = run_cli(*args)
+    assert r.returncode != 0
+    assert needle in r.stderr
