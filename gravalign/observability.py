@@ -1,0 +1,215 @@
+"""Observability (solvability) of the alignment-gravimetry problem, in high precision.
+
+The paper (Sec. 1, after eq. (6)) identifies solvability with observability and claims it
+holds everywhere except at the geographic poles.  We test that claim by computing, at
+``dps`` significant digits, the rank of the observability operator
+
+    O = [H; H F tau; H (F tau)^2 / 2!; ...; H (F tau)^(n-1) / (n-1)!]
+
+(the Taylor coefficients of the noise-free residual H expm(F t) x0 of eq. (7)), its
+column-normalised singular values, the unobservable subspace
+(null space of O) named in state terms, and whether each anomaly component g_i is
+*estimable*: e_{g_i} in the row space of O, i.e. orthogonal to the null space.  A
+rank-deficient problem can still determine g.
+
+The Gram matrix O^T O is formed at twice the digits plus guard, so that squaring the
+condition number costs no accuracy at ``dps`` digits.  (The discrete stack H Phi^k over a
+long span is the operator of Fig. 1, see :mod:`gravalign.conditioning`; for the rank it is
+the wrong tool where a variant has the unstable vertical channel: e^{sqrt 2 w_s t} swamps it.)
+"""
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass
+
+import flint
+import mpmath
+import numpy as np
+
+from .arb import arb_context, arb_to_mpf, to_arb_mat
+from .discretisation import discretise
+from .model import continuous_model
+from .params import Experiment, check_digits, check_positive
+from .precision import Precision
+
+__all__ = ["ObservabilityResult", "observability", "krylov_operator", "gram_blocks", "PoleWarning",
+           "smallest_singular_values"]
+
+
+class PoleWarning(UserWarning):
+    """The problem loses observability (the paper's pole case, or any rank drop)."""
+
+
+@dataclass(frozen=True)
+class ObservabilityResult:
+    """What :func:`observability` finds.
+
+    Attributes
+    ----------
+    rank : int                    -- rank of O
+    n : int                       -- number of states
+    singular_values : list[float] -- of column-normalised O, descending
+    null_space : list[dict]       -- basis of the unobservable subspace, {state: coefficient}
+                                     (coefficients of unit-normalised *scaled* states, see below)
+    g_estimable : dict            -- {"g1": bool, ...}
+    tol : float                   -- threshold on normalised singular values used for the rank
+    latitude : float ; variant : str ; dims : int ; dps : int
+    """
+
+    rank: int
+    n: int
+    singular_values: list
+    null_space: list
+    g_estimable: dict
+    tol: float
+    latitude: float
+    variant: str
+    dims: int
+    dps: int
+
+    @property
+    def full(self) -> bool:
+        return self.rank == self.n
+
+    def as_dict(self) -> dict:
+        return {"rank": self.rank, "n": self.n, "singular_values": self.singular_values,
+                "null_space": self.null_space, "g_estimable": self.g_estimable, "tol": self.tol,
+                "latitude": self.latitude, "variant": self.variant, "dims": self.dims, "dps": self.dps}
+
+
+def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
+    """Accumulate G_N = sum_{k=0..N} (H Phi^k)^T (H Phi^k) in Arb.
+
+    Yields ``(k, G_k)`` for k = 0..N (every ``every``-th, and the last), as flint.arb_mat.
+    This is the block-by-block update of the normal-equation operator of eq. (7): each new
+    block H Phi^k costs one 6x18 by 18x18 product, never a re-factorisation.
+    """
+    with arb_context(work_dps):
+        P = to_arb_mat(Phi)
+        B = to_arb_mat(H)
+        G = B.transpose() * B
+        for k in range(N + 1):
+            if k > 0:
+                B = B * P
+                G = G + B.transpose() * B
+            if every is None or k % every == 0 or k == N:
+                yield k, G
+
+
+def _normalise(G, n):
+    """D G D with D = diag(G)^-1/2: the Gram matrix of the column-normalised operator."""
+    d = [G[i, i] for i in range(n)]
+    D = flint.arb_mat(n, n)
+    for i in range(n):
+        D[i, i] = 1 / d[i].sqrt() if d[i] > 0 else flint.arb(1)
+    return D * G * D, d
+
+
+def krylov_operator(F, H, tau):
+    """Rows of H (F tau)^k / k!, k = 0..n-1 (Taylor coefficients of H expm(F t) in t / tau).
+
+    By Cayley-Hamilton its null space is exactly the unobservable subspace of (F, H);
+    ``tau`` (s) only balances the powers.  Returns a list of rows (mpmath numbers).
+    """
+    n = F.shape[0]
+    Ft = F * tau
+    B = H.copy()
+    rows = [list(r) for r in B]
+    for k in range(1, n):
+        B = (B @ Ft) / k
+        rows += [list(r) for r in B]
+    return rows
+
+
+def observability(exp: Experiment, dps: int = 50, tau: float | None = None,
+                  warn: bool = True) -> ObservabilityResult:
+    """Rank, singular values, null space and estimability of g for one experiment.
+
+    Parameters
+    ----------
+    exp : Experiment          -- site, sensors, variant, dims (its ``h`` is not used)
+    dps : int                 -- significant digits of the result (>= 30)
+    tau : float               -- time scale of the Krylov operator, s (default 1/u)
+    warn : bool               -- emit :class:`PoleWarning` when the rank is not full
+
+    Returns
+    -------
+    ObservabilityResult
+    """
+    dps = check_digits("dps", dps, minimum=30)
+    work = 2 * dps + 20
+    m = continuous_model(exp, Precision(work))
+    n = m.n
+    with mpmath.workdps(work):
+        tau = mpmath.mpf(1) / m.precision.num(exp.site.earth_rate) if tau is None else mpmath.mpf(check_positive("tau", tau))
+        O = krylov_operator(m.F, m.H, tau)
+        # column normalisation x = D z: the rank is unchanged, the singular values comparable
+        cn = [mpmath.sqrt(sum(O[i][j] ** 2 for i in range(len(O)))) for j in range(n)]
+        D = [1 / c if c > 0 else mpmath.mpf(1) for c in cn]
+        A = mpmath.matrix(n, n)
+        for i in range(n):
+            for j in range(i, n):
+                A[i, j] = A[j, i] = sum(O[r][i] * O[r][j] for r in range(len(O))) * D[i] * D[j]
+        ev, V = mpmath.eigsy(A)
+        order = sorted(range(n), key=lambda i: -ev[i])
+        sv = [mpmath.sqrt(max(ev[i], 0)) for i in order]
+        # the Gram matrix is formed at 2 dps + 20 digits, so exact zeros of O show as
+        # ~10^-(dps+10); the smallest non-zero ones of this problem are above 10^-30
+        tol = mpmath.mpf(10) ** (-(dps - 5))
+        rank = sum(1 for s in sv if s > tol * sv[0])
+        null = [order[i] for i in range(rank, n)]
+        names = m.state_names
+        null_space = []
+        for j in null:
+            z = [V[i, j] for i in range(n)]                   # unit vector, scaled coordinates
+            vec = [z[i] * D[i] for i in range(n)]             # back to SI state coordinates
+            big = max(abs(x) for x in vec)
+            # a state takes part when its *scaled* weight is not negligible
+            null_space.append({names[i]: float(vec[i] / big) for i in range(n)
+                               if abs(z[i]) > mpmath.mpf(10) ** -12})
+        g_est = {}
+        for i, nm in enumerate(names):
+            if nm.startswith("g"):
+                proj = mpmath.sqrt(sum(V[i, j] ** 2 for j in null)) if null else mpmath.mpf(0)
+                g_est[nm] = bool(proj < mpmath.mpf(10) ** -10)
+        res = ObservabilityResult(rank=rank, n=n, singular_values=[float(s) for s in sv],
+                                  null_space=null_space, g_estimable=g_est, tol=float(tol),
+                                  latitude=exp.site.latitude, variant=m.variant.name, dims=m.dims, dps=dps)
+    if warn and rank < n:  # noqa: SIM102
+        where = "at the geographic pole (w on ox3)" if exp.site.at_pole else f"at latitude {exp.site.latitude:g} deg"
+        lost = [k for k, v in g_est.items() if not v]
+        warnings.warn(f"observability lost {where} for variant {res.variant!r}, {res.dims}D: rank {rank} of {n}; "
+                      f"{n - rank} unobservable direction(s); g components not estimable: {lost or 'none'}",
+                      PoleWarning, stacklevel=2)
+    return res
+
+
+def smallest_singular_values(exp: Experiment, latitudes, k: int = 3, dps: int = 50, **kw) -> np.ndarray:
+    """The k smallest column-normalised singular values of O for each latitude, shape (len, k)."""
+    out = []
+    for lat in latitudes:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PoleWarning)
+            r = observability(exp.replace(latitude=float(lat)), dps=dps, **kw)
+        out.append(sorted(r.singular_values)[:k])
+    return np.array(out)
+
+
+def _cfg(p):
+    p.add_argument("--dps", type=int, default=50, help="significant digits (>= 30)")
+    p.add_argument("--tau", type=float, default=None, help="time scale of the Krylov operator, s")
+
+
+def _register():
+    from .cli import experiment_from_args, subcommand
+
+    @subcommand("observability", _cfg)
+    def _obs(args):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", PoleWarning)
+            r = observability(experiment_from_args(args), dps=args.dps, tau=args.tau)
+        return r.as_dict()
+
+
+_register()

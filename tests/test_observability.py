@@ -1,0 +1,96 @@
+"""Observability claims of the paper, tested against closed forms and independent paths."""
+import warnings
+
+import mpmath
+import numpy as np
+import pytest
+import scipy.linalg
+
+import gravalign as ga
+from gravalign.model import fixed_base_vectors, skew
+from gravalign.observability import PoleWarning, observability
+
+
+def quiet(exp, **kw):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", PoleWarning)
+        return observability(exp, **kw)
+
+
+@pytest.mark.parametrize("lat", [45.0, 0.0, -30.0, 89.0])
+def test_paper_3d_full_rank_away_from_pole(lat):
+    r = quiet(ga.Experiment.paper(latitude=lat))
+    assert r.rank == 18 and all(r.g_estimable.values())
+
+
+@pytest.mark.parametrize("lat", [90.0, -90.0])
+def test_pole_reports_loss_explicitly(lat):
+    with pytest.warns(PoleWarning, match="geographic pole"):
+        r = observability(ga.Experiment.paper(latitude=lat))
+    assert r.rank == 14 and len(r.null_space) == 4
+
+
+def test_rank_does_not_depend_on_digits():
+    for var in ("paper", "derived"):
+        e = ga.Experiment.paper(variant=var, latitude=33.0)
+        assert quiet(e, dps=40).rank == quiet(e, dps=80).rank
+
+
+@pytest.mark.parametrize("var,lat", [("paper", 90.0), ("derived", 45.0), ("derived-tilt", 10.0)])
+def test_null_vectors_give_zero_residuals(var, lat):
+    """Independent path: H expm(F t) x = 0 for every reported null vector, t up to a day."""
+    e = ga.Experiment.paper(variant=var, latitude=lat)
+    r = quiet(e)
+    m = ga.continuous_model(e)
+    assert r.null_space
+    for vec in r.null_space:
+        x = np.array([vec.get(nm, 0.0) for nm in m.state_names])
+        for t in (300.0, 7200.0, 86400.0):
+            y = m.H @ scipy.linalg.expm(m.F * t) @ x
+            scale = np.abs(m.H).max(axis=0) @ np.abs(scipy.linalg.expm(m.F * t) @ x)
+            # the vector is rounded to double and meets lever arms up to R = 6.4e6 m
+            assert np.abs(y).max() <= 1e-6 * scale
+        # control: a generic perturbation of the vector is seen at once
+        xr = x + 0.1 * np.abs(x).max() * np.sign(np.arange(m.n) % 3 - 1)
+        y = m.H @ scipy.linalg.expm(m.F * 7200.0) @ xr
+        scale = np.abs(m.H).max(axis=0) @ np.abs(scipy.linalg.expm(m.F * 7200.0) @ xr)
+        assert np.abs(y).max() > 1e-3 * scale
+
+
+def test_derived_unobservable_direction_closed_form():
+    """Rotation of the whole INS solution about the Earth's axis (beta || w, dq = q x beta,
+    dp = -W beta, g = (w x p) x beta) is invisible to consistent residuals: g1 not estimable."""
+    e = ga.Experiment.paper(variant="derived", latitude=52.0)
+    m = ga.continuous_model(e)
+    w, q, p = fixed_base_vectors(e)
+    beta = w / np.linalg.norm(w)
+    W = skew(np.cross(q, w))
+    x = np.concatenate([np.cross(q, beta), -W @ beta, beta, np.cross(np.cross(w, p), beta), np.zeros(6)])
+    for t in (0.0, 1000.0, 50000.0):
+        y = m.H @ scipy.linalg.expm(m.F * t) @ x
+        assert np.abs(y).max() < 1e-9 * np.linalg.norm(q) * np.linalg.norm(beta)
+    # the same direction is *seen* by the printed model
+    mp_ = ga.continuous_model(e.replace(variant="paper"))
+    assert np.abs(mp_.H @ x).max() > 1.0
+    r = quiet(e)
+    assert r.rank == 16 and r.g_estimable == {"g1": False, "g2": True, "g3": True}
+
+
+def test_consistency_identity_Hp_equals_HqF_minus_Omega_Hq():
+    """J^p = dJ^q/dt - Omega J^q on noise-free data: holds for 'derived', fails for 'paper'."""
+    for var, ok in (("derived", True), ("paper", False)):
+        m = ga.continuous_model(ga.Experiment.paper(variant=var, latitude=40.0))
+        w, _, _ = fixed_base_vectors(ga.Experiment.paper(latitude=40.0))
+        Hq, Hp = m.H[:3], m.H[3:]
+        lhs = Hq @ m.F - (-skew(w)) @ Hq
+        assert np.allclose(lhs, Hp, rtol=1e-12, atol=1e-12 * np.abs(Hp).max()) == ok
+
+
+def test_cli_observability_json():
+    import json, subprocess, sys
+    out = subprocess.run([sys.executable, "-m", "gravalign", "observability", "--latitude", "90",
+                          "--variant", "paper", "--dims", "3", "--json"], capture_output=True, text=True, check=True)
+    d = json.loads(out.stdout)
+    assert d["rank"] == 14 and len(d["singular_values"]) == 18
+    assert set(d["g_estimable"]) == {"g1", "g2", "g3"}
+    assert all(isinstance(v, dict) for v in d["null_space"])
