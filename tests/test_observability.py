@@ -52,9 +52,8 @@ def test_null_vectors_give_zero_residuals(var, lat):
             assert np.abs(y).max() <= 1e-6 * scale
         # control: a generic perturbation of the vector is seen at once
         xr = x + 0.1 * np.abs(x).max() * np.sign(np.arange(m.n) % 3 - 1)
-        y = m.H @ scipy.linalg.expm(m.F * 7200.0) @ xr
-        scale = np.abs(m.H).max(axis=0) @ np.abs(scipy.linalg.expm(m.F * 7200.0) @ xr)
-        assert np.abs(y).max() > 1e-3 * scale
+        P = scipy.linalg.expm(m.F * 7200.0)
+        assert np.abs(m.H @ P @ xr).max() > 1e4 * np.abs(m.H @ P @ x).max()
 
 
 def test_derived_unobservable_direction_closed_form():
