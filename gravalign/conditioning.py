@@ -1,0 +1,194 @@
+"""Fig. 1: the condition number mu(N) of the least-squares operator of eq. (7).
+
+The operator of (7) for cycles k = 0..N is the stack ``A_N = [H; H Phi; ...; H Phi^N]``
+(6(N+1) x 18; the paper uses h = 100 s).  Curve 1 of Fig. 1 is lg mu(A_N), curve 2 the same
+for A_N with unit columns ("practically the limit of what a change of state variables can
+gain").
+
+Algorithm.  The normal-equation (information) matrix ``G_N = A_N^T A_N`` is updated block
+by block, ``G_N = G_{N-1} + (H Phi^N)^T (H Phi^N)``, in Arb ball arithmetic (python-flint)
+at ``2 dps + 20`` digits, so that squaring the condition number costs none of the ``dps``
+digits asked for; ``mu(A_N) = sqrt(lambda_max / lambda_min)`` of G_N (column normalisation:
+``D G_N D`` with ``D = diag(G_N)^-1/2``).  No stacked matrix is ever re-factored.
+:func:`mu_enclosure` gives a rigorous interval for mu(N) from certified eigenvalue balls.
+
+N = 0 and 1 give 6 and 12 rows for 18 unknowns: A_N is rank-deficient, mu = infinity.
+N = 2 is square (18 x 18) but two of its directions (g vs f, which enter eq. (3) in the same
+place and differ only through exp(-lambda^f t)) are separated by lambda^f h ~ 1e-4 only.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import flint
+import numpy as np
+
+from .arb import arb_context
+from .discretisation import discretise
+from .model import continuous_model
+from .observability import _normalise, gram_blocks
+from .params import Experiment, check_digits, check_positive
+from .precision import Precision
+
+__all__ = ["ConditioningResult", "condition_curve", "mu_enclosure", "float64_condition",
+           "stacked_operator", "parse_N"]
+
+
+@dataclass(frozen=True)
+class ConditioningResult:
+    """lg mu(N) of eq. (7), original and column-normalised (Fig. 1 curves 1 and 2)."""
+
+    N: list
+    original: list
+    normalised: list
+    h: float
+    latitude: float
+    variant: str
+    dims: int
+    dps: int
+
+    def as_dict(self) -> dict:
+        return {"N": self.N, "original": self.original, "normalised": self.normalised,
+                "h": self.h, "latitude": self.latitude, "variant": self.variant,
+                "dims": self.dims, "dps": self.dps}
+
+
+def parse_N(spec: str) -> list[int]:
+    """``"2:2000"`` (inclusive range), ``"2:2000:10"`` or ``"2,5,10"`` -> sorted list of N >= 2."""
+    spec = str(spec).strip()
+    try:
+        if ":" in spec:
+            parts = [int(x) for x in spec.split(":")]
+            if len(parts) not in (2, 3):
+                raise ValueError
+            lo, hi = parts[0], parts[1]
+            step = parts[2] if len(parts) == 3 else 1
+            Ns = list(range(lo, hi + 1, step))
+        else:
+            Ns = sorted({int(x) for x in spec.split(",") if x.strip()})
+    except ValueError:
+        raise ValueError(f"N must be 'a:b', 'a:b:step' or a comma list of integers, got {spec!r}") from None
+    if not Ns or min(Ns) < 2:
+        raise ValueError(f"N must be >= 2 (N = 0, 1 give fewer rows than states: mu = inf), got {spec!r}")
+    return Ns
+
+
+def _lg_cond(G, n):
+    """lg sqrt(lambda_max/lambda_min) of a symmetric positive (semi)definite arb_mat; inf if singular."""
+    ev = flint.acb_mat(G).eig(algorithm="approx")
+    re = sorted((x.real.mid() for x in ev), key=float)     # ratios may exceed the double range
+    lo, hi = re[0], re[-1]
+    if not lo > 0:
+        return math.inf
+    return float(((hi / lo).log() / flint.arb(10).log()) / 2)
+
+
+def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: int = 50,
+                    progress=None) -> ConditioningResult:
+    """lg mu(N) of the operator of eq. (7) for every N asked (Fig. 1).
+
+    Parameters
+    ----------
+    exp : Experiment      -- latitude, sensors, variant, dims (``exp.h`` is not used)
+    N : iterable of int   -- cycle counts, each >= 2 (or a spec string for :func:`parse_N`)
+    h : float             -- step, s (paper: 100 s)
+    dps : int             -- significant digits (paper: 50)
+    progress : callable   -- optional ``progress(done, total)``
+    """
+    Ns = parse_N(N) if isinstance(N, str) else sorted({int(k) for k in N})
+    if not Ns or Ns[0] < 2:
+        raise ValueError("N must be >= 2 (N = 0, 1 give fewer rows than states: mu = inf)")
+    h = check_positive("h", h)
+    dps = check_digits("dps", dps, minimum=16)
+    work = 2 * dps + 20
+    m = continuous_model(exp, Precision(work))
+    d = discretise(m, h)
+    want = set(Ns)
+    orig, norm = [], []
+    n = m.n
+    for k, G in gram_blocks(d.Phi, d.H, Ns[-1], work):
+        if k in want:
+            with arb_context(work):
+                orig.append(_lg_cond(G, n))
+                Gn, _ = _normalise(G, n)
+                norm.append(_lg_cond(Gn, n))
+            if progress:
+                progress(len(orig), len(Ns))
+    return ConditioningResult(N=Ns, original=orig, normalised=norm, h=h, latitude=exp.site.latitude,
+                              variant=m.variant.name, dims=m.dims, dps=dps)
+
+
+def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, normalised: bool = False):
+    """Rigorous enclosure [lo, hi] of mu(N) (not lg), from Arb's certified eigenvalues.
+
+    The chain is ball arithmetic throughout: Phi = expm(F h) (Arb), the Gram matrix, its
+    certified eigenvalue enclosures; the inputs are the model's entries at ``2 dps + 20`` digits.
+    Returns ``(lo, hi)`` as decimal strings.
+    """
+    if int(N) < 2:
+        raise ValueError(f"N must be >= 2, got {N!r}")
+    work = 2 * check_digits("dps", dps) + 20
+    m = continuous_model(exp, Precision(work))
+    with arb_context(work):
+        from .arb import to_arb_mat
+        F = to_arb_mat(m.F)
+        Phi = (F * flint.arb(repr(float(check_positive("h", h))))).exp()
+        H = to_arb_mat(m.H)
+        B, G = H, H.transpose() * H
+        for _ in range(int(N)):
+            B = B * Phi
+            G = G + B.transpose() * B
+        if normalised:
+            G, _ = _normalise(G, m.n)
+        ev = flint.acb_mat(G).eig()                      # certified (raises if it cannot)
+        re = sorted((x.real for x in ev), key=lambda a: float(a.mid()))
+        mu = (re[-1] / re[0]).sqrt()
+        return (mu.lower().str(12, radius=False), mu.upper().str(12, radius=False))
+
+
+def stacked_operator(exp: Experiment, N: int, h: float = 100.0) -> np.ndarray:
+    """The float64 stack [H; H Phi; ...; H Phi^N] of eq. (7), shape (6(N+1), 18)."""
+    d = discretise(continuous_model(exp), h)
+    blocks, B = [], d.H.copy()
+    for k in range(N + 1):
+        blocks.append(B)
+        B = B @ d.Phi
+    return np.vstack(blocks)
+
+
+def float64_condition(exp: Experiment, Ns, h: float = 100.0, normalised: bool = False) -> dict:
+    """lg mu(N) in float64 by (i) SVD of the stack, (ii) QR then SVD of R, (iii) normal equations.
+
+    Returns ``{"N": [...], "svd": [...], "qr": [...], "normal": [...]}``.
+    """
+    out = {"N": list(Ns), "svd": [], "qr": [], "normal": []}
+    for N in Ns:
+        A = stacked_operator(exp, int(N), h)
+        if normalised:
+            A = A / np.linalg.norm(A, axis=0)
+        s = np.linalg.svd(A, compute_uv=False)
+        out["svd"].append(float(np.log10(s[0] / s[-1])) if s[-1] > 0 else math.inf)
+        R = np.linalg.qr(A, mode="r")
+        s = np.linalg.svd(R, compute_uv=False)
+        out["qr"].append(float(np.log10(s[0] / s[-1])) if s[-1] > 0 else math.inf)
+        lam = np.linalg.eigvalsh(A.T @ A)
+        out["normal"].append(float(0.5 * np.log10(lam[-1] / lam[0])) if lam[0] > 0 else math.inf)
+    return out
+
+
+def _cfg(p):
+    p.add_argument("--h", type=float, default=100.0, help="step h, s (paper: 100)")
+    p.add_argument("--N", default="2:2000", help="'a:b', 'a:b:step' or a comma list")
+    p.add_argument("--dps", type=int, default=50, help="significant digits (paper: 50)")
+
+
+def _register():
+    from .cli import experiment_from_args, subcommand
+
+    @subcommand("conditioning", _cfg)
+    def _cond(args):
+        return condition_curve(experiment_from_args(args), N=parse_N(args.N), h=args.h, dps=args.dps).as_dict()
+
+
+_register()
