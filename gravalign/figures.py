@@ -16,7 +16,8 @@ import numpy as np  # noqa: E402
 from .params import Experiment  # noqa: E402
 from .precision import to_float  # noqa: E402
 
-__all__ = ["PALETTE", "style", "model_structure", "caption"]
+__all__ = ["PALETTE", "style", "model_structure", "caption", "fig1", "fig_errors", "fig_sigmas",
+           "singular_value_vs_latitude", "save_all"]
 
 #: Okabe & Ito colour-blind-safe palette; components 1, 2, 3 use the first three.
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
@@ -46,6 +47,11 @@ def caption(exp: Experiment, **extra) -> str:
     return ", ".join(parts)
 
 
+def _wrapped(exp: Experiment) -> str:
+    import textwrap
+    return "\n" + "\n".join(textwrap.wrap(caption(exp), 95))
+
+
 def model_structure(exp: Experiment):
     """Log-magnitude picture of F and H of eqs. (3)-(6): which state drives which.
 
@@ -69,3 +75,164 @@ def model_structure(exp: Experiment):
         fig.colorbar(im, ax=axes, shrink=0.8, label="log10 |entry| (SI units)")
         fig.suptitle(f"Structure of the error model, {exp.variant}, {exp.dims}D, phi = {exp.site.latitude:g} deg")
     return fig
+
+
+# ----------------------------------------------------------------------------- Fig. 1
+def fig1(res, f64: dict | None = None, title: str | None = None):
+    """Fig. 1: lg mu(N) of the operator of eq. (7); curve 1 original, curve 2 column-normalised.
+
+    ``res`` is a :class:`~gravalign.conditioning.ConditioningResult`; ``f64`` optionally the
+    output of :func:`~gravalign.conditioning.float64_condition` (markers).
+    """
+    with style():
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        N = np.array(res.N)
+        ax.plot(N, res.original, color=PALETTE[0], label="1: original operator")
+        ax.plot(N, res.normalised, color=PALETTE[1], label="2: column-normalised")
+        if f64:
+            for key, mk, c in (("svd", "o", PALETTE[2]), ("qr", "x", PALETTE[3]), ("normal", "s", PALETTE[4])):
+                vals = np.array(f64[key], dtype=float)
+                vals = np.where(np.isfinite(vals), vals, np.nan)
+                ax.plot(f64["N"], vals, mk, color=c, mfc="none", label=f"float64 {key} (curve 1)")
+        ax.set_xscale("log")
+        ax.set_xlabel("number of cycles N (T = N h)")
+        ax.set_ylabel("lg mu(N)")
+        ax.set_title(title or f"Fig. 1: condition number of model (7), h = {res.h:g} s, "
+                              f"phi = {res.latitude:g} deg, {res.dps} digits, {res.variant}")
+        ax.axhline(16, color="0.4", ls=":", lw=1)
+        ax.text(N[-1], 16.2, "1/eps(float64)", ha="right", fontsize=8, color="0.3")
+        ax.legend(loc="upper right")
+    return fig
+
+
+# ------------------------------------------------------------------------- Figs. 2-7
+_GROUPS = {"g": ("g", "m/s^2", "Delta g_i"), "dq": ("dq", "m", "Delta q_i"), "beta": ("beta", "rad", "Delta beta_i")}
+_FIGNO = {"g": (2, 5), "dq": (3, 6), "beta": (4, 7)}
+
+
+def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
+    """Figs. 2-4: estimation errors of one realisation with +-sigma envelopes (components 1..3)."""
+    prefix, unit, sym = _GROUPS[group]
+    with style():
+        fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
+        for ax, i in zip(axes, (1, 2, 3)):
+            nm = f"{prefix}{i}"
+            if nm not in names:
+                ax.text(0.5, 0.5, f"{nm}: not a state of the 2D model", ha="center", transform=ax.transAxes)
+                continue
+            j = names.index(nm)
+            th = np.asarray(t) / 3600
+            ax.plot(th, err[:, j], color=PALETTE[i - 1], lw=0.8, label=f"{i}: error")
+            ax.fill_between(th, -sigma[:, j], sigma[:, j], color=PALETTE[i - 1], alpha=0.15, label="+-sigma")
+            ax.set_ylabel(f"{sym[:-2]}_{i} [{unit}]")
+            ax.set_ylim(*(np.array([-4, 4]) * np.nanmedian(sigma[len(sigma) // 10:, j])))
+            ax.legend(loc="upper right", ncol=2)
+        axes[-1].set_xlabel("time [h]")
+        fig.suptitle(f"Fig. {_FIGNO[group][0]}: errors {sym}" + (_wrapped(exp) if exp else ""), fontsize=9)
+    return fig
+
+
+def fig_sigmas(t, sigma, names, group: str, exp: Experiment | None = None, extra: dict | None = None):
+    """Figs. 5-7: sigma of the estimates over time, log axes, curves numbered by component.
+
+    ``extra`` maps a label to another sigma array of the same shape (drawn dashed).
+    """
+    prefix, unit, sym = _GROUPS[group]
+    with style():
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        th = np.asarray(t)[1:] / 3600
+        for i in (1, 2, 3):
+            nm = f"{prefix}{i}"
+            if nm in names:
+                j = names.index(nm)
+                ax.loglog(th, sigma[1:, j], color=PALETTE[i - 1], label=f"{i}")
+                for lab, s2 in (extra or {}).items():
+                    ax.loglog(th, s2[1:, j], color=PALETTE[i - 1], ls="--", lw=1, label=f"{i} ({lab})")
+        ax.set_xlabel("time [h]")
+        ax.set_ylabel(f"sigma of {prefix}_i [{unit}]")
+        ax.legend(title="component", ncol=2)
+        ax.set_title(f"Fig. {_FIGNO[group][1]}: RMS error of the {prefix}_i estimates" + (_wrapped(exp) if exp else ""), fontsize=9)
+    return fig
+
+
+def singular_value_vs_latitude(lats, svals, variant: str, dims: int):
+    """Smallest column-normalised singular values of the observability operator vs latitude."""
+    with style():
+        fig, ax = plt.subplots(figsize=(7, 4))
+        for k in range(svals.shape[1]):
+            v = np.where(svals[:, k] > 1e-45, svals[:, k], np.nan)
+            ax.semilogy(lats, v, "o-", ms=3, color=PALETTE[k], label=f"sigma_(n-{k})" if k else "sigma_min")
+        ax.set_xlabel("latitude phi [deg]")
+        ax.set_ylabel("normalised singular value")
+        ax.set_title(f"Observability operator, {variant}, {dims}D (values < 1e-45 are exact zeros, not drawn)")
+        ax.legend()
+    return fig
+
+
+def kalman_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int = 20,
+                      prior=None, form: str = "sqrt"):
+    """The experiment of Figs. 2-7: one seeded realisation of the linear model (8) and its filter.
+
+    Returns a dict with ``t``, ``err`` (K+1, n), ``sigma`` (K+1, n), ``names``, ``exp``, ``run``.
+    """
+    from .filters import Prior, covariance_run, filter_data, setup, simulate_linear
+    exp = exp or Experiment.paper()
+    prior = prior or Prior()
+    dm = setup(exp)
+    steps = int(round(hours * 3600 / exp.h))
+    P0 = prior.covariance(exp, dm.state_names)
+    run = covariance_run(dm, P0, steps, form=form, keep=True)
+    x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
+    xh = filter_data(dm, run, J[0])
+    return {"t": run.t, "err": xh - x[0], "sigma": run.sigma, "names": dm.state_names, "exp": exp,
+            "run": run, "dm": dm, "prior": prior, "seed": seed}
+
+
+def save_all(out: str, hours: float = 24.0, N: int = 2000, variant: str = "paper", progress=print) -> list:
+    """Write Figs. 1-7 (PNG and PDF) to directory ``out``; returns the file names."""
+    import pathlib
+
+    from .conditioning import condition_curve, float64_condition
+    outdir = pathlib.Path(out)
+    outdir.mkdir(parents=True, exist_ok=True)
+    files = []
+
+    def save(fig, name):
+        for ext in ("png", "pdf"):
+            p = outdir / f"{name}.{ext}"
+            fig.savefig(p)
+            files.append(str(p))
+        plt.close(fig)
+        progress(f"wrote {name}.png/.pdf")
+
+    exp = Experiment.paper(variant=variant)
+    progress(f"Fig. 1: lg mu(N), N = 2..{N}, 50 digits ...")
+    res = condition_curve(exp, N=range(2, N + 1), h=100.0, dps=50,
+                          progress=lambda i, n: progress(f"  {i}/{n}") if i % 500 == 0 else None)
+    f64 = float64_condition(exp, [k for k in (3, 5, 10, 30, 100, 300, 1000, 2000) if k <= N], h=100.0)
+    save(fig1(res, f64), "fig1_conditioning")
+    progress(f"Figs. 2-7: Kalman filter, {hours:g} h ...")
+    r = kalman_experiment(exp, hours=hours)
+    for grp, (a, b) in _FIGNO.items():
+        save(fig_errors(r["t"], r["err"], r["sigma"], r["names"], grp, exp), f"fig{a}_errors_{grp}")
+        save(fig_sigmas(r["t"], r["sigma"], r["names"], grp, exp), f"fig{b}_sigma_{grp}")
+    return files
+
+
+def _register():
+    from .cli import subcommand
+
+    def cfg(p):
+        p.add_argument("--out", required=True, help="output directory")
+        p.add_argument("--hours", type=float, default=24.0, help="Kalman horizon, hours")
+        p.add_argument("--N", type=int, default=2000, help="largest N of Fig. 1")
+
+    @subcommand("figures", cfg)
+    def _figs(args):
+        import sys
+        files = save_all(args.out, hours=args.hours, N=args.N, variant=args.variant,
+                         progress=lambda s: print(s, file=sys.stderr, flush=True))
+        return {"files": files}
+
+
+_register()
