@@ -115,9 +115,9 @@ def _check_P0(P0, n):
         raise ValueError("P0 must be finite")
     if not np.allclose(P0, P0.T, rtol=1e-12, atol=0):
         raise ValueError("P0 must be symmetric")
-    d = np.sqrt(np.diag(P0))
     if np.any(np.diag(P0) < 0):
         raise ValueError("P0 must be positive semidefinite (negative diagonal)")
+    d = np.sqrt(np.diag(P0))
     s = np.where(d > 0, d, 1.0)
     if np.linalg.eigvalsh(P0 / np.outer(s, s)).min() < -1e-12:
         raise ValueError("P0 must be positive semidefinite")
@@ -171,9 +171,8 @@ def covariance_run(dm: DiscreteModel, P0, steps: int, form: str = "sqrt", keep: 
         return _mp_run(dm, P0, steps, form)
     if form not in ("conventional", "joseph", "sqrt"):
         raise ValueError(f"form must be one of {FORMS} (or mpNN), got {form!r}")
-    Phi, Qd, H, R, E = (to_float(a) for a in (dm.Phi, dm.Qd, dm.H, dm.R, dm.E))
-    sq = np.sqrt(np.diag(R)[: E.shape[1]]) if False else None  # noqa: F841 (documented below)
-    # rectangular factor of R: R = Rh Rh^T, Rh = E diag(sigma_q) restricted to the model's rows
+    Phi, Qd, H, R = (to_float(a) for a in (dm.Phi, dm.Qd, dm.H, dm.R))
+    # rectangular factor of the singular R: R = Rh Rh^T with Rh of rank 3 (m x 3)
     Rh = _psd_factor(R)
     Lq = _psd_factor(Qd)
     sig = np.empty((steps + 1, n))
@@ -233,9 +232,9 @@ def covariance_run(dm: DiscreteModel, P0, steps: int, form: str = "sqrt", keep: 
 
 def _mp_run(dm: DiscreteModel, P0, steps, form):
     digits = int(form[2:]) if len(form) > 2 else 50
-    exp = dm.model
+    cm = dm.model
     # rebuild Phi, Qd, H, R at the reference precision from the same model definition
-    m = continuous_model(_exp_of(dm), digits, variant=exp.variant, dims=exp.dims)
+    m = continuous_model(_exp_of(dm), digits, variant=cm.variant, dims=cm.dims)
     d = discretise(m, dm.h)
     n = dm.n
     sig = np.empty((steps + 1, n))

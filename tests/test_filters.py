@@ -1,0 +1,127 @@
+"""Filters of eq. (8) against independent means: filterpy, closed-form Riccati, 50 digits, chi-square."""
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+import scipy.stats
+
+import gravalign as ga
+from gravalign import filters as fl
+
+
+def setup(variant="paper", **kw):
+    e = ga.Experiment.paper(variant=variant, **kw)
+    dm = fl.setup(e)
+    return e, dm, fl.Prior().covariance(e, dm.state_names)
+
+
+@pytest.mark.parametrize("variant", ["paper", "derived"])
+def test_sqrt_form_agrees_with_50_digit_reference(variant):
+    e, dm, P0 = setup(variant)
+    ref = fl.covariance_run(dm, P0, 300, form="mp50")
+    r = fl.covariance_run(dm, P0, 300, form="sqrt")
+    assert np.max(np.abs(r.sigma - ref.sigma) / ref.sigma) < 1e-6
+
+
+def test_joseph_agrees_with_reference_on_short_horizon_paper():
+    e, dm, P0 = setup("paper")
+    ref = fl.covariance_run(dm, P0, 100, form="mp50")
+    r = fl.covariance_run(dm, P0, 100, form="joseph")
+    assert np.max(np.abs(r.sigma - ref.sigma) / ref.sigma) < 1e-5
+
+
+def test_mp_reference_is_converged_in_digits():
+    e, dm, P0 = setup("derived")
+    a = fl.covariance_run(dm, P0, 200, form="mp50")
+    b = fl.covariance_run(dm, P0, 200, form="mp80")
+    assert np.max(np.abs(a.sigma - b.sigma) / b.sigma) < 1e-25
+
+
+def test_against_filterpy():
+    """Independent implementation: filterpy.kalman.KalmanFilter on the same Phi, Qd, H, R."""
+    from filterpy.kalman import KalmanFilter
+    e, dm, P0 = setup("paper", latitude=30.0)
+    steps = 60
+    run = fl.covariance_run(dm, P0, steps, form="joseph", keep=True)
+    x, J = fl.simulate_linear(dm, P0, steps, runs=1, seed=3)
+    xh = fl.filter_data(dm, run, J[0])
+    kf = KalmanFilter(dim_x=dm.n, dim_z=6)
+    kf.F, kf.Q, kf.H, kf.R = dm.Phi, dm.Qd, dm.H, dm.R
+    kf.x = np.zeros(dm.n)
+    kf.P = P0.copy()
+    for k in range(1, steps + 1):
+        kf.predict()
+        kf.update(J[0, k])
+        s = np.sqrt(np.diag(run.P_post[k - 1]))
+        np.testing.assert_allclose(np.sqrt(np.diag(kf.P)), s, rtol=1e-6)
+        np.testing.assert_allclose(kf.x / s, xh[k] / s, atol=1e-6)
+
+
+def test_scalar_case_against_closed_form_riccati():
+    """A constant observed directly: P_k = 1 / (1/P0 + k/r) exactly (information adds)."""
+    from gravalign.discretisation import DiscreteModel
+    m = ga.continuous_model(ga.Experiment.paper())
+    P0, r, K = 4.0, 0.25, 50
+    dm = DiscreteModel(Phi=np.eye(1), Qd=np.zeros((1, 1)), H=np.eye(1), R=np.array([[r]]),
+                       E=np.eye(1), h=1.0, model=m)
+    for form in ("conventional", "joseph", "sqrt"):
+        run = fl.covariance_run(dm, np.array([[P0]]), K, form=form)
+        k = np.arange(K + 1)
+        np.testing.assert_allclose(run.sigma[:, 0] ** 2, 1 / (1 / P0 + k / r), rtol=1e-12)
+
+
+def test_monte_carlo_consistency_nees_nis():
+    e, dm, P0 = setup("paper")
+    mc = fl.monte_carlo(dm, P0, steps=180, runs=500, seed=11)
+    runs = 500
+    # average NEES / NIS over runs: chi2(runs*dof)/runs, two-sided 95 % bounds at sampled times
+    for key, dof in (("nees", mc["nees_dof"]), ("nis", mc["nis_dof"])):
+        lo, hi = scipy.stats.chi2.ppf([0.025, 0.975], runs * dof) / runs
+        mean = mc[key].mean(axis=0)
+        inside = np.mean((mean >= lo) & (mean <= hi))
+        assert inside > 0.85, (key, inside)
+    # sample RMS of the errors against the filter sigma (g and dq components)
+    rms = np.sqrt(np.mean(mc["err"][:, -1] ** 2, axis=0))
+    ratio = rms / mc["sigma"][-1]
+    assert np.all(np.abs(ratio - 1) < 0.2)
+
+
+def test_filter_accepts_and_rejects_residuals():
+    e, dm, P0 = setup("paper")
+    run = fl.covariance_run(dm, P0, 5, keep=True)
+    J = np.zeros((6, 6))
+    fl.filter_data(dm, run, J)
+    J[2, 1] = np.nan
+    with pytest.raises(ValueError, match="finite"):
+        fl.filter_data(dm, run, J)
+    with pytest.raises(ValueError, match="shape"):
+        fl.filter_data(dm, run, np.zeros((6, 5)))
+
+
+def test_bad_prior_rejected():
+    e, dm, P0 = setup("paper")
+    with pytest.raises(ValueError, match="P0 must have shape"):
+        fl.covariance_run(dm, np.eye(3), 5)
+    bad = P0.copy(); bad[0, 0] = -1
+    with pytest.raises(ValueError, match="positive semidefinite"):
+        fl.covariance_run(dm, bad, 5)
+    with pytest.raises(ValueError, match="form must be"):
+        fl.covariance_run(dm, P0, 5, form="magic")
+
+
+def test_conventional_form_breaks_down_loudly():
+    e, dm, P0 = setup("derived")
+    with pytest.raises(fl.FilterBreakdown, match="not positive definite"):
+        fl.covariance_run(dm, P0, 200, form="conventional")
+
+
+def test_cli_filter_json():
+    out = subprocess.run([sys.executable, "-m", "gravalign", "filter", "--latitude", "45", "--h", "20",
+                          "--hours", "1", "--form", "sqrt", "--sigma0",
+                          "dq=10,dp=0.1,beta=1e-3,g=1e-3,v=5e-9,f=1e-6", "--variant", "paper", "--json"],
+                         capture_output=True, text=True, check=True)
+    d = json.loads(out.stdout)
+    assert d["t"][-1] == 3600.0 and len(d["sigma"]) == len(d["t"])
+    assert len(d["sigma"][0]) == len(d["state_names"]) == 18
