@@ -5,6 +5,13 @@ parts:
     chapters:
       - file: book/notation
       - file: book/model
+  - caption: The claims, tested
+    chapters:
+      - file: book/observability
+      - file: book/conditioning
+      - file: book/kalman
+      - file: book/report
   - caption: Back matter
     chapters:
+      - file: book/glossary
       - file: book/references

@@ -12,7 +12,7 @@ from .precision import FLOAT64, Precision
 from .variants import VARIANTS, Variant, get_variant, register_variant
 from .model import ContinuousModel, continuous_model, state_names, state_index
 from .discretisation import DiscreteModel, discretise
-from . import figures
+from . import figures, filters, observability, conditioning, widgets
 
 
 def variants() -> dict:

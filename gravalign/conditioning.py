@@ -74,14 +74,16 @@ def parse_N(spec: str) -> list[int]:
     return Ns
 
 
-def _lg_cond(G, n):
-    """lg sqrt(lambda_max/lambda_min) of a symmetric positive (semi)definite arb_mat; inf if singular."""
+def _lg_cond(G, n, dps):
+    """lg sqrt(lambda_max/lambda_min) of a symmetric PSD arb_mat; inf if singular at ``dps`` digits
+    (lambda ratio beyond 10^(2 dps): the Gram matrix is formed at 2 dps + 20 digits)."""
     ev = flint.acb_mat(G).eig(algorithm="approx")
     re = sorted((x.real.mid() for x in ev), key=float)     # ratios may exceed the double range
     lo, hi = re[0], re[-1]
     if not lo > 0:
         return math.inf
-    return float(((hi / lo).log() / flint.arb(10).log()) / 2)
+    lg = float(((hi / lo).log() / flint.arb(10).log()) / 2)
+    return math.inf if lg > dps else lg
 
 
 def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: int = 50,
@@ -110,9 +112,9 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
     for k, G in gram_blocks(d.Phi, d.H, Ns[-1], work):
         if k in want:
             with arb_context(work):
-                orig.append(_lg_cond(G, n))
+                orig.append(_lg_cond(G, n, dps))
                 Gn, _ = _normalise(G, n)
-                norm.append(_lg_cond(Gn, n))
+                norm.append(_lg_cond(Gn, n, dps))
             if progress:
                 progress(len(orig), len(Ns))
     return ConditioningResult(N=Ns, original=orig, normalised=norm, h=h, latitude=exp.site.latitude,
