@@ -146,7 +146,7 @@ def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, norma
         ev = flint.acb_mat(G).eig()                      # certified (raises if it cannot)
         re = sorted((x.real for x in ev), key=lambda a: float(a.mid()))
         mu = (re[-1] / re[0]).sqrt()
-        return (mu.lower().str(12, radius=False), mu.upper().str(12, radius=False))
+        return (mu.lower().str(30, radius=False), mu.upper().str(30, radius=False))
 
 
 def stacked_operator(exp: Experiment, N: int, h: float = 100.0) -> np.ndarray:

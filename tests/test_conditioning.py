@@ -1,0 +1,94 @@
+"""Fig. 1 values against independent computations: direct SVD of the stack, more digits, enclosures."""
+import json
+import math
+import subprocess
+import sys
+
+import mpmath
+import numpy as np
+import pytest
+
+import gravalign as ga
+from gravalign.conditioning import condition_curve, float64_condition, mu_enclosure, parse_N
+from gravalign.precision import to_mp_matrix
+
+
+def direct_mp_svd_lg_mu(exp, N, h, dps, normalised=False):
+    """Naive reference: the whole stacked matrix of eq. (7), one mpmath SVD (different algorithm)."""
+    m = ga.continuous_model(exp, dps + 10)
+    d = ga.discretise(m, h)
+    with mpmath.workdps(dps + 10):
+        Phi, H = to_mp_matrix(d.Phi), to_mp_matrix(d.H)
+        rows, B = [], H
+        for _ in range(N + 1):
+            rows += [[B[i, j] for j in range(B.cols)] for i in range(B.rows)]
+            B = B * Phi
+        A = mpmath.matrix(rows)
+        if normalised:
+            for j in range(A.cols):
+                c = mpmath.sqrt(sum(A[i, j] ** 2 for i in range(A.rows)))
+                for i in range(A.rows):
+                    A[i, j] /= c
+        s = mpmath.svd_r(A, compute_uv=False)
+        s = sorted(s)
+        return float(mpmath.log10(s[-1] / s[0]))
+
+
+@pytest.mark.parametrize("N", [3, 12])
+def test_block_update_equals_direct_svd(N):
+    exp = ga.Experiment.paper(latitude=50.0)
+    r = condition_curve(exp, N=[N], h=100.0, dps=40)
+    assert r.original[0] == pytest.approx(direct_mp_svd_lg_mu(exp, N, 100.0, 40), abs=1e-12)
+    assert r.normalised[0] == pytest.approx(direct_mp_svd_lg_mu(exp, N, 100.0, 40, True), abs=1e-12)
+
+
+def test_50_and_100_digits_agree():
+    exp = ga.Experiment.paper()
+    a = condition_curve(exp, N=[5, 60, 400], dps=50)
+    b = condition_curve(exp, N=[5, 60, 400], dps=100)
+    assert np.allclose(a.original, b.original, atol=1e-10)
+    assert np.allclose(a.normalised, b.normalised, atol=1e-10)
+
+
+def test_enclosure_contains_the_value():
+    exp = ga.Experiment.paper()
+    lo, hi = mu_enclosure(exp, 20)
+    val = 10 ** condition_curve(exp, N=[20]).original[0]
+    assert mpmath.mpf(lo) <= mpmath.mpf(val) * (1 + 1e-14) and mpmath.mpf(val) <= mpmath.mpf(hi) * (1 + 1e-14)
+    assert float(hi) / float(lo) - 1 < 1e-9
+
+
+def test_small_N_is_singular():
+    r = condition_curve(ga.Experiment.paper(), N=[2, 3])
+    assert math.isinf(r.original[0]) and math.isfinite(r.original[1])
+    with pytest.raises(ValueError, match="N must be >= 2"):
+        condition_curve(ga.Experiment.paper(), N=[1, 5])
+
+
+def test_float64_svd_matches_but_normal_equations_fail():
+    exp = ga.Experiment.paper()
+    ref = condition_curve(exp, N=[10, 300])
+    f = float64_condition(exp, [10, 300])
+    assert np.allclose(f["svd"], ref.original, atol=1e-3)
+    assert all(math.isinf(x) or abs(x - y) > 1 for x, y in zip(f["normal"], ref.original))
+
+
+def test_derived_variant_rank_deficient_for_every_N():
+    r = condition_curve(ga.Experiment.paper(variant="derived"), N=[10, 100, 1000])
+    assert all(math.isinf(x) for x in r.original)
+
+
+def test_parse_N():
+    assert parse_N("2:5") == [2, 3, 4, 5]
+    assert parse_N("2:10:4") == [2, 6, 10]
+    assert parse_N("10,2,5") == [2, 5, 10]
+    for bad in ("1:5", "a:b", "", "0"):
+        with pytest.raises(ValueError, match="N must"):
+            parse_N(bad)
+
+
+def test_cli_conditioning_json():
+    out = subprocess.run([sys.executable, "-m", "gravalign", "conditioning", "--latitude", "45", "--h", "100",
+                          "--N", "2,10,50", "--dps", "50", "--json"], capture_output=True, text=True, check=True)
+    d = json.loads(out.stdout.replace("Infinity", "1e999"))
+    assert d["N"] == [2, 10, 50] and len(d["original"]) == len(d["normalised"]) == 3
