@@ -9,12 +9,11 @@ import contextlib
 
 import matplotlib
 
-matplotlib.use("Agg") if matplotlib.get_backend().lower() in ("", "agg") else None
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
 
-from .params import Experiment  # noqa: E402
-from .precision import to_float  # noqa: E402
+from .params import Experiment
+from .precision import to_float
 
 __all__ = ["PALETTE", "style", "model_structure", "caption", "fig1", "fig_errors", "fig_sigmas",
            "singular_value_vs_latitude", "save_all"]

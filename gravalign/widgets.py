@@ -2,7 +2,7 @@
 
 All of them draw float64 results only where the precision study of the book shows float64
 is safe: the square-root filter (agrees with the 50-digit reference to ~1e-8) and the
-float64 SVD of the operator of eq. (7) (agrees with 50 digits for N >= 3).
+float64 SVD of the operator of eq. (7) (agrees with 50 digits for N >= 5).
 """
 from __future__ import annotations
 
@@ -47,7 +47,7 @@ def sigma_explorer():
 
 
 def conditioning_explorer():
-    """Latitude and h sliders redrawing lg mu(N) by float64 SVD (safe for N >= 3, see the book)."""
+    """Latitude and h sliders redrawing lg mu(N) by float64 SVD (safe for N >= 5, see the book)."""
     import ipywidgets as W
     import numpy as np
 
@@ -55,7 +55,7 @@ def conditioning_explorer():
 
     def draw(latitude=45.0, h=100.0, variant="paper"):
         exp = Experiment.paper(latitude=latitude, variant=variant)
-        Ns = [3, 5, 10, 20, 50, 100, 200, 500, 1000]
+        Ns = [5, 10, 20, 50, 100, 200, 500, 1000]
         a = float64_condition(exp, Ns, h=h)
         b = float64_condition(exp, Ns, h=h, normalised=True)
         fig, ax = plt.subplots(figsize=(6.5, 3.8))
