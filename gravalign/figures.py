@@ -100,7 +100,7 @@ def fig1(res, f64: dict | None = None, title: str | None = None):
                               f"phi = {res.latitude:g} deg, {res.dps} digits, {res.variant}")
         ax.axhline(16, color="0.4", ls=":", lw=1)
         ax.text(N[-1], 16.2, "1/eps(float64)", ha="right", fontsize=8, color="0.3")
-        ax.legend(loc="upper right")
+        ax.legend(loc="lower left", fontsize=8)
     return fig
 
 
