@@ -263,16 +263,16 @@ _EXP_OF: dict = {}
 
 
 def _exp_of(dm: DiscreteModel) -> Experiment:
-    try:
-        return _EXP_OF[id(dm)]
-    except KeyError:
-        raise ValueError("mp forms need a model made by gravalign.filters.setup()") from None
+    entry = _EXP_OF.get(id(dm))
+    if entry is None or entry[0] is not dm:      # the model is kept, so its id is never reused
+        raise ValueError("mp forms need a model made by gravalign.filters.setup()")
+    return entry[1]
 
 
 def setup(exp: Experiment) -> DiscreteModel:
     """float64 discrete model of an experiment, remembered so mp forms can rebuild it exactly."""
     dm = discretise(continuous_model(exp), exp.h)
-    _EXP_OF[id(dm)] = exp
+    _EXP_OF[id(dm)] = (dm, exp)
     return dm
 
 
