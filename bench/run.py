@@ -6,7 +6,6 @@ Monte Carlo 1000 runs x 4320 steps <= 10 s.
 """
 import time
 
-import numpy as np
 
 import gravalign as ga
 from gravalign import filters as fl

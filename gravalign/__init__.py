@@ -25,5 +25,6 @@ __all__ = [
     "FLOAT64", "Precision", "VARIANTS", "Variant", "get_variant", "register_variant",
     "variants", "ContinuousModel", "continuous_model", "state_names", "state_index",
     "DiscreteModel", "discretise",
+    "figures", "filters", "observability", "conditioning", "widgets",
 ]
 __version__ = "0.1.0"

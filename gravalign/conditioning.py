@@ -24,15 +24,14 @@ from dataclasses import dataclass
 import flint
 import numpy as np
 
-from .arb import arb_context
+from .arb import arb_context, to_arb_mat
 from .discretisation import discretise
 from .model import continuous_model
-from .observability import _normalise, gram_blocks
 from .params import Experiment, check_digits, check_positive
 from .precision import Precision
 
 __all__ = ["ConditioningResult", "condition_curve", "mu_enclosure", "float64_condition",
-           "stacked_operator", "parse_N"]
+           "stacked_operator", "parse_N", "gram_blocks"]
 
 
 @dataclass(frozen=True)
@@ -52,6 +51,34 @@ class ConditioningResult:
         return {"N": self.N, "original": self.original, "normalised": self.normalised,
                 "h": self.h, "latitude": self.latitude, "variant": self.variant,
                 "dims": self.dims, "dps": self.dps}
+
+
+def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
+    """Accumulate G_N = sum_{k=0..N} (H Phi^k)^T (H Phi^k) in Arb.
+
+    Yields ``(k, G_k)`` for k = 0..N (every ``every``-th, and the last), as flint.arb_mat.
+    This is the block-by-block update of the normal-equation operator of eq. (7): each new
+    block H Phi^k costs one 6x18 by 18x18 product, never a re-factorisation.
+    """
+    with arb_context(work_dps):
+        P = to_arb_mat(Phi)
+        B = to_arb_mat(H)
+        G = B.transpose() * B
+        for k in range(N + 1):
+            if k > 0:
+                B = B * P
+                G = G + B.transpose() * B
+            if every is None or k % every == 0 or k == N:
+                yield k, G
+
+
+def _normalise(G, n):
+    """D G D with D = diag(G)^-1/2: the Gram matrix of the column-normalised operator."""
+    d = [G[i, i] for i in range(n)]
+    D = flint.arb_mat(n, n)
+    for i in range(n):
+        D[i, i] = 1 / d[i].sqrt() if d[i] > 0 else flint.arb(1)
+    return D * G * D, d
 
 
 def parse_N(spec: str) -> list[int]:
@@ -133,7 +160,6 @@ def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, norma
     work = 2 * check_digits("dps", dps) + 20
     m = continuous_model(exp, Precision(work))
     with arb_context(work):
-        from .arb import to_arb_mat
         F = to_arb_mat(m.F)
         Phi = (F * flint.arb(repr(float(check_positive("h", h))))).exp()
         H = to_arb_mat(m.H)

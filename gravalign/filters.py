@@ -32,7 +32,7 @@ from .params import Experiment, check_nonnegative, check_positive
 from .precision import to_float
 
 __all__ = ["FORMS", "FilterBreakdown", "Prior", "setup", "FilterRun", "covariance_run", "monte_carlo", "filter_data",
-           "simulate_linear", "default_prior", "rts_smoother"]
+           "simulate_linear", "rts_smoother"]
 
 FORMS = ("conventional", "joseph", "sqrt", "mp50")
 
@@ -81,10 +81,6 @@ class Prior:
                 val = s.sig_v[i] if grp == "v" else s.sig_f[i]
             out.append(val ** 2)
         return np.diag(out)
-
-
-def default_prior() -> Prior:
-    return Prior()
 
 
 @dataclass
@@ -285,7 +281,7 @@ def simulate_linear(dm: DiscreteModel, P0, steps: int, runs: int = 1, seed: int 
     rng = np.random.default_rng(seed)
     Phi, Qd, H, E = (to_float(a) for a in (dm.Phi, dm.Qd, dm.H, dm.E))
     R = to_float(dm.R)
-    n, m = dm.n, H.shape[0]
+    n = dm.n
     L0, Lq, Lr = _psd_factor(P0), _psd_factor(Qd), _psd_factor(R)
     x = np.empty((runs, steps + 1, n))
     x[:, 0] = rng.standard_normal((runs, L0.shape[1])) @ L0.T

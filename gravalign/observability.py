@@ -19,21 +19,17 @@ the wrong tool where a variant has the unstable vertical channel: e^{sqrt 2 w_s 
 """
 from __future__ import annotations
 
-import math
 import warnings
 from dataclasses import dataclass
 
-import flint
 import mpmath
 import numpy as np
 
-from .arb import arb_context, arb_to_mpf, to_arb_mat
-from .discretisation import discretise
 from .model import continuous_model
 from .params import Experiment, check_digits, check_positive
 from .precision import Precision
 
-__all__ = ["ObservabilityResult", "observability", "krylov_operator", "gram_blocks", "PoleWarning",
+__all__ = ["ObservabilityResult", "observability", "krylov_operator", "PoleWarning",
            "smallest_singular_values"]
 
 
@@ -76,34 +72,6 @@ class ObservabilityResult:
         return {"rank": self.rank, "n": self.n, "singular_values": self.singular_values,
                 "null_space": self.null_space, "g_estimable": self.g_estimable, "tol": self.tol,
                 "latitude": self.latitude, "variant": self.variant, "dims": self.dims, "dps": self.dps}
-
-
-def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
-    """Accumulate G_N = sum_{k=0..N} (H Phi^k)^T (H Phi^k) in Arb.
-
-    Yields ``(k, G_k)`` for k = 0..N (every ``every``-th, and the last), as flint.arb_mat.
-    This is the block-by-block update of the normal-equation operator of eq. (7): each new
-    block H Phi^k costs one 6x18 by 18x18 product, never a re-factorisation.
-    """
-    with arb_context(work_dps):
-        P = to_arb_mat(Phi)
-        B = to_arb_mat(H)
-        G = B.transpose() * B
-        for k in range(N + 1):
-            if k > 0:
-                B = B * P
-                G = G + B.transpose() * B
-            if every is None or k % every == 0 or k == N:
-                yield k, G
-
-
-def _normalise(G, n):
-    """D G D with D = diag(G)^-1/2: the Gram matrix of the column-normalised operator."""
-    d = [G[i, i] for i in range(n)]
-    D = flint.arb_mat(n, n)
-    for i in range(n):
-        D[i, i] = 1 / d[i].sqrt() if d[i] > 0 else flint.arb(1)
-    return D * G * D, d
 
 
 def krylov_operator(F, H, tau):

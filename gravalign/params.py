@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 from numbers import Real
-from typing import Iterable, Sequence
+from typing import Sequence
 
 __all__ = [
     "Site", "Sensors", "Gnss", "Experiment",

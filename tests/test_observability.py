@@ -1,7 +1,6 @@
 """Observability claims of the paper, tested against closed forms and independent paths."""
 import warnings
 
-import mpmath
 import numpy as np
 import pytest
 import scipy.linalg
