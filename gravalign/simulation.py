@@ -1,0 +1,267 @@
+"""A nonlinear simulator of the INS on a fixed base, with GNSS residuals.
+
+Frames and conventions (the chapter "Deriving the error model" has the table):
+
+* ``ox`` -- true geographic frame, rotating with ``w = (0, u cos phi, u sin phi)``; the base
+  sits at ``q = (0, 0, R)`` with absolute velocity ``p = w x q``; the true specific force is
+  ``F = -G_true - Omega p`` (so that eq. (1) gives p' = 0).
+* ``ou`` -- instrument (platform) frame.  It is commanded to turn at ``w`` but turns at
+  ``w - v`` (gyro error ``v``, sign as in the paper's beta' = Omega beta + v).  ``C`` maps
+  ox components to ou components (``x^u = C x``); ``C = expm([beta x])`` defines the small
+  angle ``beta`` of eq. (3).  Then ``C' = (Omega + [v x]) C - C Omega`` exactly.
+* The INS integrates eq. (1) in ou with the known ``Omega``:
+  ``q^' = Omega q^ + p^``, ``p^' = Omega p^ + G^ + F^``, with accelerometers
+  ``F^ = C F + f``.  Errors ``dq = q^ - C q``, ``dp = p^ - C p`` (computed minus true, in ou).
+* Gravity ``G_true = G0(q) - g`` with ``G0(r) = -GM r / |r|^3``: ``g`` is the error of the
+  INS's gravity model, eq. (5) ``dG = g`` (a physical anomaly Delta = true - model is
+  ``g = -Delta``).  What the INS uses for ``G^`` is the choice ``gravity``:
+
+  ``"true-position"``   G^ = G0(C q), the field at the true position in its own axes: the
+                          idealisation behind eq. (5) (no gradient, no tilt term);
+  ``"computed"``        G^ = G0(q^), at the INS's own computed position: gravity-gradient term;
+  ``"constant"``        G^ = G0(q) as a fixed vector in ou: tilt term G0 x beta.
+
+* GNSS gives ``q_gnss = q + n`` (noise ``n``, so ``eps^q = -n`` in eq. (4)); on a fixed base
+  it implies ``p_gnss = w x q_gnss``.  Residuals ``J^q = q^ - q_gnss``, ``J^p = p^ - p_gnss``.
+
+Integration.  The default form integrates (dq, dp, C) with the algebraically exact
+difference equations
+
+    dq' = Omega dq + dp + (C q) x v
+    dp' = Omega dp + (C p) x v + G^ - C G_true + f
+    C'  = (Omega + [v x]) C - C Omega
+
+obtained from the INS equations by subtracting the truth without any approximation (the
+fixed-base identities q' = Omega q + p = 0 and F = -G_true - Omega p cancel exactly).  Its
+error-free run is zero to the last bit.  ``form="physical"`` integrates q^, p^, C as the INS
+does; it agrees with the difference form to round-off, but the force balance
+|G| ~ 9.8 m/s^2 carries a relative rounding error ~1e-16 that integrates twice to ~1e-5 m
+over a day, which is why it is not the default.  Both use classical RK4 with a fixed step
+``dt``: global error O(dt^4); for dt = 5 s and the rates of this problem (u, and the Schuler
+rate 1.2e-3 rad/s where a variant has it) the step error is below 1e-9 of the solution.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from .model import fixed_base_vectors, skew
+from .params import Experiment, check_finite, check_positive
+
+__all__ = ["SensorErrors", "SimulationResult", "simulate", "GRAVITY_MODES", "VARIANT_OF_GRAVITY",
+           "linear_state", "markov_sensor_errors"]
+
+GRAVITY_MODES = ("true-position", "computed", "constant")
+#: the model variant whose linearisation each gravity mode should reproduce
+VARIANT_OF_GRAVITY = {"true-position": "derived", "computed": "derived-gradient", "constant": "derived-tilt"}
+
+
+def _vec3(name, x):
+    a = np.asarray(x, dtype=float).reshape(-1)
+    if a.shape != (3,):
+        raise ValueError(f"{name} must have 3 components, got shape {np.shape(x)}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite, got {x!r}")
+    return a
+
+
+@dataclass(frozen=True)
+class SensorErrors:
+    """Gyro errors v(t) (rad/s) and accelerometer errors f(t) (m/s^2) as functions of time.
+
+    The default is the noise-free solution of eq. (6): ``v(t) = v0 exp(-lam_v t)``,
+    ``f(t) = f0 exp(-lam_f t)``.  Any callables ``t -> (3,)`` may be given instead.
+    """
+
+    v: Callable[[float], np.ndarray]
+    f: Callable[[float], np.ndarray]
+
+    @classmethod
+    def decaying(cls, exp: Experiment, v0=(0, 0, 0), f0=(0, 0, 0)) -> "SensorErrors":
+        v0, f0 = _vec3("v0", v0), _vec3("f0", f0)
+        lv, lf = np.array(exp.sensors.lam_v), np.array(exp.sensors.lam_f)
+        return cls(v=lambda t: v0 * np.exp(-lv * t), f=lambda t: f0 * np.exp(-lf * t))
+
+
+def markov_sensor_errors(exp: Experiment, T: float, dt: float, seed: int = 0, v0=None, f0=None) -> SensorErrors:
+    """A seeded realisation of eq. (6) on a grid of step ``dt``, linearly interpolated.
+
+    Exact discretisation of each first-order Markov process on the grid; the initial values
+    are drawn from the stationary law unless given.
+    """
+    rng = np.random.default_rng(seed)
+    n = int(np.ceil(T / dt)) + 2
+    t = dt * np.arange(n)
+    out = {}
+    for name, lam, sig, x0 in (("v", exp.sensors.lam_v, exp.sensors.sig_v, v0),
+                               ("f", exp.sensors.lam_f, exp.sensors.sig_f, f0)):
+        lam, sig = np.array(lam), np.array(sig)
+        a = np.exp(-lam * dt)
+        s = sig * np.sqrt(1 - a ** 2)
+        x = np.empty((n, 3))
+        x[0] = sig * rng.standard_normal(3) if x0 is None else _vec3(f"{name}0", x0)
+        for k in range(1, n):
+            x[k] = a * x[k - 1] + s * rng.standard_normal(3)
+        out[name] = x
+
+    def interp(x):
+        return lambda tt: np.array([np.interp(tt, t, x[:, i]) for i in range(3)])
+
+    return SensorErrors(v=interp(out["v"]), f=interp(out["f"]))
+
+
+@dataclass
+class SimulationResult:
+    """Time series of a simulation (SI).
+
+    Attributes
+    ----------
+    t : (K+1,) s, sampling instants t_k = k h
+    x : (K+1, 18) the error state (dq, dp, beta, g, v, f) in the paper's order
+    J : (K+1, 6) residuals (J^q, J^p) with GNSS noise
+    J_clean : (K+1, 6) the same without GNSS noise
+    state_names : tuple
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    J: np.ndarray
+    J_clean: np.ndarray
+    state_names: tuple
+    gravity: str
+    info: dict = field(default_factory=dict)
+
+    def residuals(self, dims: int = 3) -> np.ndarray:
+        """Residuals in the layout the filter of that dimension expects ((K+1, 6) or (K+1, 4))."""
+        return self.J if dims == 3 else self.J[:, [0, 1, 3, 4]]
+
+
+def _central(gm, r):
+    return -gm * r / np.linalg.norm(r) ** 3
+
+
+def linear_state(exp: Experiment, dq0=(0, 0, 0), dp0=(0, 0, 0), beta0=(0, 0, 0), g=(0, 0, 0),
+                 v0=(0, 0, 0), f0=(0, 0, 0)) -> np.ndarray:
+    """The 18-vector x0 of the linear model for these initial errors (paper's order)."""
+    return np.concatenate([_vec3(n, a) for n, a in
+                           (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g), ("v0", v0), ("f0", f0))])
+
+
+def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0), dp0=(0, 0, 0),
+             beta0=(0, 0, 0), g=(0, 0, 0), sensors: SensorErrors | None = None, v0=(0, 0, 0), f0=(0, 0, 0),
+             gravity: str = "true-position", gnss_noise: bool = True, seed: int = 0, dt: float | None = None,
+             form: str = "error") -> SimulationResult:
+    """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
+
+    Parameters
+    ----------
+    exp : Experiment         -- site, sensors (lam for the default decaying errors), gnss sigma
+    T : float                -- horizon, s (>= h)
+    h : float                -- sampling step of the output and of the residuals, s (default exp.h)
+    dq0, dp0 : 3-vectors     -- initial position (m) and momentum (m/s) errors, in ou
+    beta0 : 3-vector         -- initial small angle, rad (C(0) = expm([beta0 x]))
+    g : 3-vector             -- gravity-model error, m/s^2 (eq. (5); minus the physical anomaly)
+    sensors : SensorErrors   -- v(t), f(t); default: noise-free decay from v0, f0 (eq. (6))
+    gravity : str            -- one of GRAVITY_MODES (see module docstring)
+    gnss_noise : bool        -- add eps^q ~ N(0, sigma_q^2) (seeded) to the residuals
+    dt : float               -- RK4 step, s (default min(h, 5 s), and it must divide h)
+    form : "error" | "physical"
+
+    Returns
+    -------
+    SimulationResult -- feed ``result.residuals(dims)`` to :func:`gravalign.filters.filter_data`.
+    """
+    if gravity not in GRAVITY_MODES:
+        raise ValueError(f"gravity must be one of {GRAVITY_MODES}, got {gravity!r}")
+    if form not in ("error", "physical"):
+        raise ValueError(f"form must be 'error' or 'physical', got {form!r}")
+    h = check_positive("h", exp.h if h is None else h)
+    T = check_finite("T", T)
+    if T < h:
+        raise ValueError(f"T must be >= h = {h} s (horizon shorter than one step), got {T}")
+    dt = min(h, 5.0) if dt is None else check_positive("dt", dt)
+    nsub = int(round(h / dt))
+    if nsub < 1 or abs(nsub * dt - h) > 1e-9 * h:
+        raise ValueError(f"dt must divide h = {h} s, got dt = {dt}")
+    dt = h / nsub
+    dq0, dp0, beta0, g = (_vec3(n, a) for n, a in (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g)))
+    sensors = sensors or SensorErrors.decaying(exp, v0, f0)
+
+    w, q, p = fixed_base_vectors(exp)
+    Om = -skew(w)
+    gm = exp.site.gm
+    G_true = _central(gm, q) - g
+    F_true = -G_true - Om @ p
+
+    def G_hat(C, qhat):
+        if gravity == "true-position":
+            return _central(gm, C @ q)
+        if gravity == "computed":
+            return _central(gm, qhat)
+        return _central(gm, q)
+
+    if form == "error":
+        def rhs(t, y):
+            dq, dp, C = y[:3], y[3:6], y[6:].reshape(3, 3)
+            v, f = sensors.v(t), sensors.f(t)
+            Cq, Cp = C @ q, C @ p
+            ddq = Om @ dq + dp + np.cross(Cq, v)
+            ddp = Om @ dp + np.cross(Cp, v) + (G_hat(C, Cq + dq) - C @ G_true) + f
+            dC = (Om + skew(v)) @ C - C @ Om
+            return np.concatenate([ddq, ddp, dC.ravel()])
+        C0 = Rotation.from_rotvec(beta0).as_matrix()
+        y = np.concatenate([dq0, dp0, C0.ravel()])
+    else:
+        def rhs(t, y):
+            qh, ph, C = y[:3], y[3:6], y[6:].reshape(3, 3)
+            v, f = sensors.v(t), sensors.f(t)
+            Fh = C @ F_true + f
+            dqh = Om @ qh + ph
+            dph = Om @ ph + G_hat(C, qh) + Fh
+            dC = (Om + skew(v)) @ C - C @ Om
+            return np.concatenate([dqh, dph, dC.ravel()])
+        C0 = Rotation.from_rotvec(beta0).as_matrix()
+        y = np.concatenate([C0 @ q + dq0, C0 @ p + dp0, C0.ravel()])
+
+    K = int(np.floor(T / h + 1e-9))
+    ts = h * np.arange(K + 1)
+    X = np.empty((K + 1, 18))
+    Jc = np.empty((K + 1, 6))
+
+    def record(k, t, y):
+        C = y[6:].reshape(3, 3)
+        if form == "error":
+            dq, dp = y[:3], y[3:6]
+        else:
+            dq, dp = y[:3] - C @ q, y[3:6] - C @ p
+        beta = Rotation.from_matrix(C).as_rotvec()
+        X[k] = np.concatenate([dq, dp, beta, g, sensors.v(t), sensors.f(t)])
+        # J^q = q^ - q, J^p = p^ - w x q, computed without forming q^ (round-off free)
+        Jc[k, :3] = dq + (C - np.eye(3)) @ q
+        Jc[k, 3:] = dp + (C - np.eye(3)) @ p
+
+    record(0, 0.0, y)
+    t = 0.0
+    for k in range(1, K + 1):
+        for _ in range(nsub):
+            k1 = rhs(t, y)
+            k2 = rhs(t + dt / 2, y + dt / 2 * k1)
+            k3 = rhs(t + dt / 2, y + dt / 2 * k2)
+            k4 = rhs(t + dt, y + dt * k3)
+            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += dt
+        t = k * h
+        record(k, t, y)
+
+    J = Jc.copy()
+    if gnss_noise:
+        rng = np.random.default_rng(seed)
+        n = rng.standard_normal((K + 1, 3)) * np.array(exp.gnss.sigma_q)
+        J[:, :3] -= n                         # q_gnss = q + n
+        J[:, 3:] -= n @ skew(w).T             # p_gnss = w x q_gnss
+    from .model import STATE_NAMES_3D
+    return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity,
+                            info={"dt": dt, "form": form, "integrator": "RK4, fixed step"})
