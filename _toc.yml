@@ -5,6 +5,7 @@ parts:
     chapters:
       - file: book/notation
       - file: book/model
+      - file: book/derivation
   - caption: The claims, tested
     chapters:
       - file: book/observability

@@ -16,7 +16,8 @@ from .params import Experiment
 from .precision import to_float
 
 __all__ = ["PALETTE", "style", "model_structure", "caption", "fig1", "fig_errors", "fig_sigmas",
-           "singular_value_vs_latitude", "save_all"]
+           "singular_value_vs_latitude", "save_all", "convergence_plot", "schuler_comparison",
+           "kalman_experiment"]
 
 #: Okabe & Ito colour-blind-safe palette; components 1, 2, 3 use the first three.
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
@@ -235,3 +236,63 @@ def _register():
 
 
 _register()
+
+
+# --------------------------------------------------------------------- derivation chapter
+def convergence_plot(studies):
+    """Log-log plot of nonlinear-minus-linear residual error vs the scale eps of the errors."""
+    with style():
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        for k, s in enumerate(studies):
+            ax.loglog(s.eps, s.error, "o-", color=PALETTE[k],
+                      label=f"{s.variant} vs simulator ({s.gravity}): slope {s.slope:.2f}")
+        e = np.array(studies[0].eps)
+        ref = studies[0].error[0]
+        ax.loglog(e, ref * (e / e[0]) ** 2, ":", color="0.4", label="slope 2")
+        ax.loglog(e, ref * (e / e[0]), "--", color="0.6", label="slope 1")
+        ax.set_xlabel("scale eps of all initial errors")
+        ax.set_ylabel("max |J nonlinear - J linear| [m, m/s]")
+        ax.set_title("Linearisation check over 30 min, h = 100 s")
+        ax.legend(fontsize=8)
+    return fig
+
+
+def schuler_comparison(exp: Experiment, g_east: float = 1e-4, hours: float = 6.0):
+    """What eq. (5) removes.  Left: east position error caused by an east gravity-model
+    error g1, with G = const (3D, nonlinear simulator as markers) and with the gravity
+    gradient in the horizontal channels (2D variant: the classical Schuler loop).  Right:
+    the vertical channel of the 3D gradient model, which diverges at sqrt(2) w_s."""
+    import scipy.linalg
+
+    from .model import continuous_model, state_index
+    from .simulation import simulate
+    t = np.linspace(0, hours * 3600, 361)
+    with style():
+        fig, (ax, bx) = plt.subplots(1, 2, figsize=(11, 4.2))
+        for k, (var, dims, lab) in enumerate((("derived", 3, "eq. (5): G = const, no Schuler loop"),
+                                              ("derived-gradient", 2, "gravity gradient, horizontal (2D): Schuler"))):
+            m = continuous_model(exp, variant=var, dims=dims)
+            x0 = np.zeros(m.n)
+            x0[state_index("g1", dims)] = g_east
+            j = state_index("dq1", dims)
+            ax.plot(t / 3600, [(scipy.linalg.expm(m.F * tt) @ x0)[j] for tt in t], color=PALETTE[k], label=f"linear: {lab}")
+        r = simulate(exp, hours * 3600, h=1200.0, gravity="true-position", g=(g_east, 0, 0), gnss_noise=False)
+        ax.plot(r.t / 3600, r.x[:, state_index("dq1")], "o", color=PALETTE[0], mfc="none", label="nonlinear simulator (3D)")
+        ax.set_xlabel("time [h]"); ax.set_ylabel("east position error dq1 [m]")
+        ax.set_title(f"Response to g1 = {g_east:g} m/s^2, phi = {exp.site.latitude:g} deg")
+        ax.legend(fontsize=8)
+        m = continuous_model(exp, variant="derived-gradient")
+        x0 = np.zeros(18)
+        x0[state_index("g1")] = g_east
+        j3 = state_index("dq3")
+        tt2 = t[(t > 0) & (t <= 3 * 3600)]
+        bx.semilogy(tt2 / 3600, [abs((scipy.linalg.expm(m.F * tt) @ x0)[j3]) for tt in tt2], color=PALETTE[1],
+                    label="linear, 3D gradient model")
+        r = simulate(exp, 3 * 3600, h=600.0, gravity="computed", g=(g_east, 0, 0), gnss_noise=False)
+        bx.semilogy(r.t[1:] / 3600, np.abs(r.x[1:, j3]), "o", color=PALETTE[1], mfc="none", label="nonlinear simulator")
+        ws = np.sqrt(exp.site.gm / exp.site.radius ** 3)
+        bx.semilogy(tt2 / 3600, 1e-2 * np.exp(np.sqrt(2) * ws * tt2), ":", color="0.4", label="~ exp(sqrt(2) w_s t)")
+        bx.set_xlabel("time [h]"); bx.set_ylabel("|vertical error dq3| [m]")
+        bx.set_title("The unstable vertical channel (gravity at computed position)")
+        bx.legend(fontsize=8)
+    return fig
