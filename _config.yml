@@ -3,10 +3,12 @@ title: "gravalign: INS alignment with 3D gravimetry"
 author: the gravalign developers
 copyright: "2026"
 only_build_toc_files: true
-exclude_patterns: [_build, .venv, "**.ipynb_checkpoints", README.md, bench, tests, .pytest_cache, "**/.pytest_cache", gravalign, "*.egg-info"]
+exclude_patterns: [_build, .venv, vendor, "book/_ext", "**.ipynb_checkpoints", README.md, bench, tests, .pytest_cache, "**/.pytest_cache", gravalign, "*.egg-info"]
 
 execute:
-  execute_notebooks: force      # every chapter runs at every build; nothing is cached in CI
+  # cache: a rebuild after a prose-only edit re-runs nothing (jupyter-cache keys on code);
+  # the README's book command and CI start from an empty _build, so they re-run everything
+  execute_notebooks: cache
   timeout: 600
   allow_errors: false
   stderr_output: remove-warn
@@ -29,9 +31,13 @@ launch_buttons:
   thebe: false
 
 sphinx:
+  local_extensions:
+    offline_assets: book/_ext
+    page_hygiene: book/_ext
   config:
     bibtex_reference_style: label
     html_show_copyright: false
     suppress_warnings: ["mystnb.unknown_mime_type"]
     nb_execution_show_tb: true
     nb_merge_streams: true
+    nb_render_markdown_format: myst   # Markdown outputs may carry $math$

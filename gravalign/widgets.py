@@ -13,6 +13,15 @@ from .params import Experiment
 __all__ = ["sigma_explorer", "conditioning_explorer"]
 
 
+def _with_static_default(draw, widget):
+    """Show a plain figure of the default state first (it survives in any HTML viewer and
+    without a kernel), then return the live widget."""
+    from IPython.display import Markdown, display
+    display(Markdown("*Default state (static figure); the controls below redraw it live in a running notebook:*"))
+    draw()
+    return widget
+
+
 def _grade(name: str) -> dict:
     """Sensor grades: (sig_v rad/s, sig_f m/s^2); 'paper' is Sec. 2's navigation grade."""
     return {"paper (0.001 deg/h, 1e-6 m/s^2)": dict(sig_v=5e-9, sig_f=1e-6),
@@ -37,13 +46,13 @@ def sigma_explorer():
         plt.show()
         return fig
 
-    return W.interactive(draw, latitude=W.FloatSlider(45, min=-90, max=90, step=5),
+    return _with_static_default(draw, W.interactive(draw, latitude=W.FloatSlider(45, min=-90, max=90, step=5),
                          sigma_q=W.FloatLogSlider(0.1, base=10, min=-3, max=1),
                          grade=list(["paper (0.001 deg/h, 1e-6 m/s^2)", "tactical (1 deg/h, 1e-3 m/s^2)",
                                      "strategic (1e-4 deg/h, 1e-7 m/s^2)"]),
                          h=W.FloatSlider(20, min=5, max=100, step=5),
                          hours=W.FloatSlider(24, min=1, max=72, step=1),
-                         variant=["paper", "derived", "derived-tilt", "derived-gradient"])
+                         variant=["paper", "derived", "derived-tilt", "derived-gradient"]))
 
 
 def conditioning_explorer():
@@ -66,6 +75,6 @@ def conditioning_explorer():
         plt.show()
         return fig
 
-    return W.interactive(draw, latitude=W.FloatSlider(45, min=-90, max=90, step=5),
-                         h=W.FloatSlider(100, min=10, max=500, step=10),
-                         variant=["paper", "derived"])
+    return _with_static_default(draw, W.interactive(draw, latitude=W.FloatSlider(45, min=-90, max=90, step=5),
+                                                     h=W.FloatSlider(100, min=10, max=500, step=10),
+                                                     variant=["paper", "derived"]))

@@ -1,0 +1,55 @@
+"""Sphinx extension: pages without console errors.
+
+Two upstream glitches of the Jupyter Book 1 stack show as JavaScript errors in every page:
+
+* sphinx-thebe and sphinx-togglebutton register their inline configuration scripts twice
+  (the second copy is written by the theme after ``html-page-context``), so pages declare
+  ``const THEBE_JS_URL`` twice ("Identifier has already been declared"): after the build,
+  repeated identical inline ``<script>`` elements in a page's head are dropped, keeping the
+  first;
+* pydata-sphinx-theme renders ``default_mode`` empty under sphinx-book-theme, and its script
+  logs "Got invalid theme mode": the mode is set to ``auto`` (follow the reader's system).
+"""
+from __future__ import annotations
+
+import pathlib
+import re
+
+_INLINE = re.compile(r"^\s*<script>(?P<body>[^<]*)</script>\s*$")
+
+
+def _theme_mode(app, pagename, templatename, context, doctree):
+    if not context.get("default_mode"):
+        context["default_mode"] = "auto"
+
+
+def dedupe_inline_scripts(html: str) -> str:
+    """Drop repeated identical one-line inline scripts of the <head>, keep the first."""
+    head_end = html.find("</head>")
+    if head_end < 0:
+        return html
+    seen, lines = set(), []
+    for line in html[:head_end].split("\n"):
+        m = _INLINE.match(line)
+        if m:
+            if m["body"] in seen:
+                continue
+            seen.add(m["body"])
+        lines.append(line)
+    return "\n".join(lines) + html[head_end:]
+
+
+def _build_finished(app, exc):
+    if exc is not None or app.builder.format != "html":
+        return
+    for path in pathlib.Path(app.outdir).rglob("*.html"):
+        text = path.read_text(encoding="utf-8")
+        new = dedupe_inline_scripts(text)
+        if new != text:
+            path.write_text(new, encoding="utf-8")
+
+
+def setup(app):
+    app.connect("html-page-context", _theme_mode, priority=999)
+    app.connect("build-finished", _build_finished)
+    return {"parallel_read_safe": True, "parallel_write_safe": True}
