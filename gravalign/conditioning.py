@@ -8,8 +8,12 @@ gain").
 Algorithm.  The normal-equation (information) matrix ``G_N = A_N^T A_N`` is updated block
 by block, ``G_N = G_{N-1} + (H Phi^N)^T (H Phi^N)``, in Arb ball arithmetic (python-flint)
 at ``2 dps + 20`` digits, so that squaring the condition number costs none of the ``dps``
-digits asked for; ``mu(A_N) = sqrt(lambda_max / lambda_min)`` of G_N (column normalisation:
-``D G_N D`` with ``D = diag(G_N)^-1/2``).  No stacked matrix is ever re-factored.
+digits asked for, and ``mu(A_N)^2 = lambda_max(G_N) lambda_max(G_N^-1)``: G_N is inverted in
+Arb, the two largest eigenvalues (well conditioned) are taken in float64 (column
+normalisation: ``D G_N D`` with ``D = diag(G_N)^-1/2``, inverse ``D^-1 G_N^-1 D^-1``).  No
+stacked matrix is ever re-factored.  (G_N = R_N^T R_N for the triangular factor R_N of a QR
+update: this is that update carried in its squared, information form, which Arb can do at C
+speed; the extreme eigenvalues of G_N are the squared extreme singular values of R_N.)
 :func:`mu_enclosure` gives a rigorous interval for mu(N) from certified eigenvalue balls.
 
 N = 0 and 1 give 6 and 12 rows for 18 unknowns: A_N is rank-deficient, mu = infinity.
@@ -101,16 +105,36 @@ def parse_N(spec: str) -> list[int]:
     return Ns
 
 
-def _lg_cond(G, n, dps):
-    """lg sqrt(lambda_max/lambda_min) of a symmetric PSD arb_mat; inf if singular at ``dps`` digits
-    (lambda ratio beyond 10^(2 dps): the Gram matrix is formed at 2 dps + 20 digits)."""
-    ev = flint.acb_mat(G).eig(algorithm="approx")
-    re = sorted((x.real.mid() for x in ev), key=float)     # ratios may exceed the double range
-    lo, hi = re[0], re[-1]
-    if not lo > 0:
-        return math.inf
-    lg = float(((hi / lo).log() / flint.arb(10).log()) / 2)
-    return math.inf if lg > dps else lg
+def _mid_float(M, n) -> np.ndarray:
+    """Midpoints of an arb_mat as float64 (each entry rounded once)."""
+    rows = M.tolist()
+    return np.array([[float(x.mid()) for x in row] for row in rows])
+
+
+def _lg_mu_pair(G, n, dps) -> tuple[float, float]:
+    """lg mu of A (G = A^T A) and of A with unit columns, from two largest eigenvalues.
+
+    mu(A)^2 = ||G||_2 ||G^-1||_2 = lambda_max(G) lambda_max(G^-1).  Only the inverse needs
+    the high precision (it is formed in Arb at the working precision, 2 dps + 20 digits);
+    both largest eigenvalues are well conditioned (relative error ~1e-16 even after rounding
+    the matrices to float64), so they are taken by LAPACK.  Column normalisation
+    D = diag(G)^-1/2 gives D G D and its inverse D^-1 G^-1 D^-1 at no extra cost.
+    Returns inf where G is singular, or its condition exceeds 10^(2 dps), at this precision.
+    """
+    try:
+        Gi = G.inv()
+    except ZeroDivisionError:
+        return math.inf, math.inf
+    Gf, Gif = _mid_float(G, n), _mid_float(Gi, n)
+    if not (np.all(np.isfinite(Gif)) and np.all(np.diag(Gf) > 0)):
+        return math.inf, math.inf
+    d = np.sqrt(np.diag(Gf))
+    out = []
+    for A, B in ((Gf, Gif), (Gf / np.outer(d, d), Gif * np.outer(d, d))):
+        lam, lam_inv = np.linalg.eigvalsh(A)[-1], np.linalg.eigvalsh(B)[-1]
+        lg = 0.5 * (math.log10(lam) + math.log10(lam_inv)) if lam > 0 and lam_inv > 0 else math.inf
+        out.append(math.inf if lg > dps else lg)
+    return out[0], out[1]
 
 
 def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: int = 50,
@@ -139,9 +163,9 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
     for k, G in gram_blocks(d.Phi, d.H, Ns[-1], work):
         if k in want:
             with arb_context(work):
-                orig.append(_lg_cond(G, n, dps))
-                Gn, _ = _normalise(G, n)
-                norm.append(_lg_cond(Gn, n, dps))
+                a, b = _lg_mu_pair(G, n, dps)
+            orig.append(a)
+            norm.append(b)
             if progress:
                 progress(len(orig), len(Ns))
     return ConditioningResult(N=Ns, original=orig, normalised=norm, h=h, latitude=exp.site.latitude,
