@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 
 import flint
 import numpy as np
+from scipy.linalg import solve_triangular
+from scipy.linalg.lapack import dgeqrf
 
 from .arb import arb_context, arb_to_mpf, to_arb_mat
 from .discretisation import DiscreteModel, discretise
@@ -128,6 +130,14 @@ def _psd_factor(Q):
     return (d[:, None] * V[:, keep]) * np.sqrt(w[keep])
 
 
+def _qr_r(X: np.ndarray) -> np.ndarray:
+    """R factor of X = Q R (Householder, LAPACK dgeqrf), shape (min(m, n), n)."""
+    qr, _tau, _work, info = dgeqrf(X)
+    if info != 0:
+        raise FilterBreakdown(f"QR factorisation failed (LAPACK info {info})")
+    return np.triu(qr[: min(X.shape)])
+
+
 def _health(P, run):
     d = np.sqrt(np.abs(np.diag(P)))
     s = np.where(d > 0, d, 1.0)
@@ -178,19 +188,22 @@ def covariance_run(dm: DiscreteModel, P0, steps: int, form: str = "sqrt", keep: 
     m = H.shape[0]
     if form == "sqrt":
         S = _psd_factor(P0)
+        r = Rh.shape[1]
+        A = np.zeros((m + n, r + n))          # measurement pre-array [[Rh, H S], [0, S]]
+        A[:m, :r] = Rh
         for k in range(1, steps + 1):
             # time update: S- S-^T = Phi S S^T Phi^T + Qd
-            pre = np.hstack([Phi @ S, Lq])
-            S = np.linalg.qr(pre.T, mode="r").T
+            S = _qr_r(np.hstack([Phi @ S, Lq]).T).T
             if keep:
                 run.P_prior.append(S @ S.T)
             # measurement update, array form:  [[Rh, H S], [0, S]] Theta = [[Se, 0], [Kb, S+]]
-            A = np.block([[Rh, H @ S], [np.zeros((n, Rh.shape[1])), S]])
-            L = np.linalg.qr(A.T, mode="r").T
+            A[:m, r:] = H @ S
+            A[m:, r:] = S
+            L = _qr_r(A.T).T
             Se, Kb, S = L[:m, :m], L[m:, :m], L[m:, m:]
-            K = np.linalg.solve(Se.T, Kb.T).T       # K = Kb Se^-1
             if keep:
-                run.gains.append(K)
+                # K = Kb Se^-1 (Se lower triangular)
+                run.gains.append(solve_triangular(Se.T, Kb.T, lower=False, check_finite=False).T)
                 run.P_post.append(S @ S.T)
             sig[k] = np.sqrt(np.sum(S * S, axis=1))
             if health:
@@ -315,31 +328,47 @@ def filter_data(dm: DiscreteModel, run: FilterRun, J) -> np.ndarray:
     return xh[0] if single else xh
 
 
-def monte_carlo(dm: DiscreteModel, P0, steps: int, runs: int = 500, seed: int = 0, form: str = "sqrt"):
-    """Seeded Monte Carlo: errors, NEES and NIS for ``runs`` realisations in one batch.
+def monte_carlo(dm: DiscreteModel, P0, steps: int, runs: int = 500, seed: int = 0, form: str = "sqrt",
+                progress=None):
+    """Seeded Monte Carlo of eq. (8): truth, residuals and filter for ``runs`` realisations as one
+    vectorised batch, with the gains computed once (they do not depend on the data).
 
-    Returns a dict with ``t``, ``err`` (runs, K+1, n), ``sigma`` (K+1, n), ``nees`` (runs, K),
-    ``nis`` (runs, K) and ``run`` (the FilterRun).  NEES uses the pseudo-inverse of P+ (rank
-    n - 3 after an update, see module docstring) with n - 3 degrees of freedom; NIS has m.
+    Returns a dict with ``t`` (K+1,), ``sigma`` (K+1, n) filter sigma, ``rms`` (K+1, n) sample
+    RMS of the estimation errors over the runs, ``err_last`` (runs, n) the errors at T,
+    ``nees`` (runs, K), ``nis`` (runs, K), their degrees of freedom and the FilterRun.
+    NEES uses the pseudo-inverse of P+ (rank n - 3 after an update, see the module
+    docstring) with n - 3 degrees of freedom; NIS has m.  ``progress(k, K)`` is called every
+    10 % of the steps.
     """
     run = covariance_run(dm, P0, steps, form=form, keep=True)
-    x, J = simulate_linear(dm, P0, steps, runs, seed)
-    xh = filter_data(dm, run, J)
-    err = xh - x
-    Phi, H, R = to_float(dm.Phi), to_float(dm.H), to_float(dm.R)
+    rng = np.random.default_rng(seed)
+    Phi, H, R, Qd = (to_float(a) for a in (dm.Phi, dm.H, dm.R, dm.Qd))
+    n = dm.n
+    L0, Lq, Lr = _psd_factor(np.asarray(P0, dtype=float)), _psd_factor(Qd), _psd_factor(R)
+    x = rng.standard_normal((runs, L0.shape[1])) @ L0.T
+    xh = np.zeros((runs, n))
+    rms = np.empty((steps + 1, n))
+    rms[0] = np.sqrt(np.mean(x ** 2, axis=0))
     nees, nis = np.empty((runs, steps)), np.empty((runs, steps))
+    PhiT, HT = Phi.T, H.T
     for k in range(1, steps + 1):
+        x = x @ PhiT + rng.standard_normal((runs, Lq.shape[1])) @ Lq.T
+        J = x @ HT + rng.standard_normal((runs, Lr.shape[1])) @ Lr.T
+        xp = xh @ PhiT
+        nu = J - xp @ HT
+        xh = xp + nu @ run.gains[k - 1].T
+        e = xh - x
+        rms[k] = np.sqrt(np.mean(e ** 2, axis=0))
         P = run.P_post[k - 1]
         d = np.sqrt(np.diag(P))
         Pi = np.linalg.pinv(P / np.outer(d, d), rcond=1e-10, hermitian=True) / np.outer(d, d)
-        e = err[:, k]
         nees[:, k - 1] = np.einsum("ri,ij,rj->r", e, Pi, e)
-        Pm = run.P_prior[k - 1]
-        S = H @ Pm @ H.T + R
-        nu = J[:, k] - (xh[:, k - 1] @ Phi.T) @ H.T
+        S = H @ run.P_prior[k - 1] @ HT + R
         nis[:, k - 1] = np.einsum("ri,ij,rj->r", nu, np.linalg.inv(S), nu)
-    return {"t": run.t, "err": err, "sigma": run.sigma, "nees": nees, "nis": nis, "run": run,
-            "nees_dof": dm.n - 3, "nis_dof": H.shape[0]}
+        if progress and (k % max(1, steps // 10) == 0 or k == steps):
+            progress(k, steps)
+    return {"t": run.t, "sigma": run.sigma, "rms": rms, "err_last": e, "nees": nees, "nis": nis,
+            "run": run, "nees_dof": n - 3, "nis_dof": H.shape[0]}
 
 
 def rts_smoother(dm: DiscreteModel, run: FilterRun) -> np.ndarray:

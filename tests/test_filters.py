@@ -82,10 +82,10 @@ def test_monte_carlo_consistency_nees_nis():
         mean = mc[key].mean(axis=0)
         inside = np.mean((mean >= lo) & (mean <= hi))
         assert inside > 0.85, (key, inside)
-    # sample RMS of the errors against the filter sigma (g and dq components)
-    rms = np.sqrt(np.mean(mc["err"][:, -1] ** 2, axis=0))
-    ratio = rms / mc["sigma"][-1]
+    # sample RMS of the errors against the filter sigma, every state, at T
+    ratio = mc["rms"][-1] / mc["sigma"][-1]
     assert np.all(np.abs(ratio - 1) < 0.2)
+    assert np.allclose(np.sqrt(np.mean(mc["err_last"] ** 2, axis=0)), mc["rms"][-1])
 
 
 def test_filter_accepts_and_rejects_residuals():
