@@ -6,6 +6,8 @@ Monte Carlo 1000 runs x 4320 steps <= 10 s.
 """
 import time
 
+import numpy as np
+
 
 import gravalign as ga
 from gravalign import filters as fl
@@ -16,6 +18,36 @@ def timed(f, *a, **k):
     t = time.perf_counter()
     out = f(*a, **k)
     return out, time.perf_counter() - t
+
+
+def naive_mpmath_filter(exp, steps, dps=50):
+    """The naive 50-digit reference: mpmath matrices, Joseph form."""
+    import mpmath
+    from gravalign.precision import to_mp_matrix
+    m = ga.continuous_model(exp, dps)
+    d = ga.discretise(m, exp.h)
+    with mpmath.workdps(dps):
+        Phi, Qd, H, R = (to_mp_matrix(a) for a in (d.Phi, d.Qd, d.H, d.R))
+        P = to_mp_matrix(fl.Prior().covariance(exp, m.state_names))
+        I = mpmath.eye(m.n)
+        for _ in range(steps):
+            P = Phi * P * Phi.T + Qd
+            K = P * H.T * mpmath.inverse(H * P * H.T + R)
+            A = I - K * H
+            P = A * P * A.T + K * R * K.T
+    return P
+
+
+def filterpy_runs(dm, P0, steps, runs):
+    """The naive Monte Carlo: filterpy's KalmanFilter, one realisation at a time."""
+    from filterpy.kalman import KalmanFilter
+    x, J = fl.simulate_linear(dm, P0, steps, runs=runs, seed=1)
+    for r in range(runs):
+        kf = KalmanFilter(dim_x=dm.n, dim_z=6)
+        kf.F, kf.Q, kf.H, kf.R, kf.P, kf.x = dm.Phi, dm.Qd, dm.H, dm.R, P0.copy(), np.zeros(dm.n)
+        for k in range(1, steps + 1):
+            kf.predict()
+            kf.update(J[r, k])
 
 
 def main():
@@ -38,14 +70,16 @@ def main():
     P0 = fl.Prior().covariance(exp, dm.state_names)
     _, t_mp = timed(fl.covariance_run, dm, P0, 4320, form="mp50")
     print(f"50-digit Arb filter, 24 h, 4320 steps: {t_mp:.1f} s (target 30 s)")
+    _, t_naive = timed(naive_mpmath_filter, exp, 20)
+    print(f"  naive: mpmath matrices, Joseph form, 20 steps {t_naive:.1f} s -> 4320 steps "
+          f"~{t_naive / 20 * 4320:.0f} s; ratio {t_naive / 20 * 4320 / t_mp:.0f}x")
     _, t_sq = timed(fl.covariance_run, dm, P0, 3 * 4320, form="sqrt")
     print(f"float64 square-root filter, 72 h: {t_sq:.2f} s (target 1 s)")
     _, t_mc = timed(fl.monte_carlo, dm, P0, 4320, runs=1000, seed=0)
-    print(f"Monte Carlo 1000 runs x 4320 steps (with NEES/NIS): {t_mc:.1f} s (target 10 s)")
-    run = fl.covariance_run(dm, P0, 4320, keep=True)
-    x, J = fl.simulate_linear(dm, P0, 4320, runs=1000, seed=0)
-    _, t_batch = timed(fl.filter_data, dm, run, J)
-    print(f"  the filtering alone, vectorised batch: {t_batch:.1f} s")
+    print(f"Monte Carlo 1000 runs x 4320 steps (truth, filter, NEES/NIS): {t_mc:.1f} s (target 10 s)")
+    _, t_fp = timed(filterpy_runs, dm, P0, 4320, 3)
+    print(f"  naive: filterpy KalmanFilter loop, 3 runs {t_fp:.1f} s -> 1000 runs ~{t_fp / 3 * 1000:.0f} s; "
+          f"ratio {t_fp / 3 * 1000 / t_mc:.0f}x")
 
 
 if __name__ == "__main__":

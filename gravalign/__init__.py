@@ -12,7 +12,7 @@ from .precision import FLOAT64, Precision
 from .variants import VARIANTS, Variant, get_variant, register_variant
 from .model import ContinuousModel, continuous_model, state_names, state_index
 from .discretisation import DiscreteModel, discretise
-from . import figures, filters, observability, conditioning, widgets
+from . import figures, filters, observability, conditioning, widgets, simulation, sweeps, verification
 
 
 def variants() -> dict:
@@ -25,6 +25,7 @@ __all__ = [
     "FLOAT64", "Precision", "VARIANTS", "Variant", "get_variant", "register_variant",
     "variants", "ContinuousModel", "continuous_model", "state_names", "state_index",
     "DiscreteModel", "discretise",
-    "figures", "filters", "observability", "conditioning", "widgets",
+    "figures", "filters", "observability", "conditioning", "widgets", "simulation", "sweeps",
+    "verification",
 ]
 __version__ = "0.1.0"

@@ -17,7 +17,7 @@ from .precision import to_float
 
 __all__ = ["PALETTE", "style", "model_structure", "caption", "fig1", "fig_errors", "fig_sigmas",
            "singular_value_vs_latitude", "save_all", "convergence_plot", "schuler_comparison",
-           "kalman_experiment"]
+           "kalman_experiment", "latitude_sweep_plot"]
 
 #: Okabe & Ito colour-blind-safe palette; components 1, 2, 3 use the first three.
 PALETTE = ("#0072B2", "#D55E00", "#009E73", "#CC79A7", "#E69F00", "#56B4E9", "#F0E442", "#000000")
@@ -295,4 +295,22 @@ def schuler_comparison(exp: Experiment, g_east: float = 1e-4, hours: float = 6.0
         bx.set_xlabel("time [h]"); bx.set_ylabel("|vertical error dq3| [m]")
         bx.set_title("The unstable vertical channel (gravity at computed position)")
         bx.legend(fontsize=8)
+    return fig
+
+
+def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: str = "m/s^2"):
+    """sigma at T of the named states vs latitude, one line style per label (e.g. variant)."""
+    styles = ("-", "--", ":", "-.")
+    with style():
+        fig, ax = plt.subplots(figsize=(7, 4.2))
+        for s, (label, pts) in zip(styles, points_by_label.items()):
+            lats = [p.exp.site.latitude for p in pts]
+            for i, nm in enumerate(names):
+                ax.semilogy(lats, [p[nm] for p in pts], s, marker="o", ms=3, color=PALETTE[i],
+                            label=f"{nm} ({label})")
+        hours = next(iter(points_by_label.values()))[0].hours
+        ax.set_xlabel("latitude phi [deg]")
+        ax.set_ylabel(f"sigma at T = {hours:g} h [{unit}]")
+        ax.set_title("Filter sigma at the horizon vs latitude")
+        ax.legend(fontsize=8, ncol=2)
     return fig

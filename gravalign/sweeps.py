@@ -1,0 +1,82 @@
+"""Parameter sweeps of the Kalman experiment, over any ``concurrent.futures.Executor``.
+
+Each point of a sweep is an independent covariance run, so a sweep is a ``map``: pass a
+``ProcessPoolExecutor`` to use the cores of one machine, or any Executor-compatible client
+(Dask's ``distributed.Client.get_executor()``, Ray's ``ray.util.ActorPool``-backed executors)
+to scale out unchanged.  Without an executor the points run one after the other.  The work
+function is a module-level function of picklable arguments, as process pools require.
+"""
+from __future__ import annotations
+
+from concurrent.futures import Executor
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Experiment, check_positive
+
+__all__ = ["SweepPoint", "sigma_at_horizon", "sweep", "latitude_sweep", "grade_sweep", "SENSOR_GRADES"]
+
+#: sensor grades (gyro sigma rad/s, accelerometer sigma m/s^2); "paper" is Sec. 2's
+SENSOR_GRADES = {
+    "strategic": dict(sig_v=4.85e-10, sig_f=1e-7),
+    "paper": dict(sig_v=5e-9, sig_f=1e-6),
+    "navigation": dict(sig_v=4.85e-8, sig_f=1e-5),
+    "tactical": dict(sig_v=4.85e-6, sig_f=1e-3),
+}
+
+
+@dataclass(frozen=True)
+class SweepPoint:
+    """One point of a sweep: the experiment and the filter sigma of every state at T."""
+
+    exp: Experiment
+    hours: float
+    sigma: dict
+
+    def __getitem__(self, name: str) -> float:
+        return self.sigma[name]
+
+
+def sigma_at_horizon(exp: Experiment, hours: float = 24.0, prior=None, form: str = "sqrt") -> SweepPoint:
+    """Square-root (default) covariance run of eq. (8) to ``hours``; sigma of every state at T."""
+    from .filters import Prior, covariance_run, setup
+    hours = check_positive("hours", hours)
+    prior = prior or Prior()
+    dm = setup(exp)
+    steps = max(1, int(round(hours * 3600 / exp.h)))
+    run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=form)
+    return SweepPoint(exp=exp, hours=hours, sigma=dict(zip(dm.state_names, run.sigma[-1].tolist())))
+
+
+def _point(args):
+    return sigma_at_horizon(*args)
+
+
+def sweep(experiments, hours: float = 24.0, prior=None, form: str = "sqrt",
+          executor: Executor | None = None) -> list[SweepPoint]:
+    """sigma at T for each experiment, in order, mapped over ``executor`` (or serially)."""
+    jobs = [(e, hours, prior, form) for e in experiments]
+    mapper = executor.map if executor is not None else map
+    return list(mapper(_point, jobs))
+
+
+def latitude_sweep(latitudes, base: Experiment | None = None, executor: Executor | None = None,
+                   **kw) -> list[SweepPoint]:
+    """The paper's experiment (or ``base``) at each latitude (deg)."""
+    base = base or Experiment.paper()
+    return sweep([base.replace(latitude=float(lat)) for lat in latitudes], executor=executor, **kw)
+
+
+def grade_sweep(grades=None, base: Experiment | None = None, executor: Executor | None = None,
+                **kw) -> dict:
+    """The experiment for each sensor grade: {grade name: SweepPoint}."""
+    grades = grades or SENSOR_GRADES
+    base = base or Experiment.paper()
+    pts = sweep([base.replace(**g) for g in grades.values()], executor=executor, **kw)
+    return dict(zip(grades, pts))
+
+
+def as_array(points, names) -> np.ndarray:
+    """sigma of the named states for a list of points, shape (len(points), len(names))."""
+    return np.array([[p[nm] for nm in names] for p in points])
