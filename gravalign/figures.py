@@ -170,9 +170,13 @@ def singular_value_vs_latitude(lats, svals, variant: str, dims: int):
 
 
 def kalman_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int = 20,
-                      prior=None, form: str = "sqrt"):
-    """The experiment of Figs. 2-7: one seeded realisation of the linear model (8) and its filter.
+                      prior=None, form: str = "sqrt", truth: str = "linear", gravity: str = "true-position"):
+    """The experiment of Figs. 2-7: one seeded realisation and its filter.
 
+    ``truth="linear"`` draws it from the linear model (8); ``truth="nonlinear"`` from the
+    nonlinear simulator (:mod:`gravalign.simulation`, gravity mechanisation ``gravity``), with
+    the initial errors drawn from the prior and seeded Markov sensor errors (eq. (6)), so the
+    filter of ``exp.variant`` meets the physics rather than its own model.
     Returns a dict with ``t``, ``err`` (K+1, n), ``sigma`` (K+1, n), ``names``, ``exp``, ``run``.
     """
     from .filters import Prior, covariance_run, filter_data, setup, simulate_linear
@@ -182,10 +186,25 @@ def kalman_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: 
     steps = int(round(hours * 3600 / exp.h))
     P0 = prior.covariance(exp, dm.state_names)
     run = covariance_run(dm, P0, steps, form=form, keep=True)
-    x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
-    xh = filter_data(dm, run, J[0])
-    return {"t": run.t, "err": xh - x[0], "sigma": run.sigma, "names": dm.state_names, "exp": exp,
-            "run": run, "dm": dm, "prior": prior, "seed": seed}
+    if truth == "linear":
+        x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
+        x, J = x[0], J[0]
+    elif truth == "nonlinear":
+        from .model import STATE_NAMES_3D
+        from .simulation import markov_sensor_errors, simulate
+        e3 = exp.replace(dims=3)
+        P3 = prior.covariance(e3, STATE_NAMES_3D)
+        x0 = np.sqrt(np.diag(P3)) * np.random.default_rng(seed).standard_normal(18)
+        sens = markov_sensor_errors(e3, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
+        sim = simulate(e3, steps * exp.h, dq0=x0[:3], dp0=x0[3:6], beta0=x0[6:9], g=x0[9:12], sensors=sens,
+                       gravity=gravity, seed=seed + 2)
+        keep = [STATE_NAMES_3D.index(nm) for nm in dm.state_names]
+        x, J = sim.x[:, keep], sim.residuals(exp.dims)
+    else:
+        raise ValueError(f"truth must be 'linear' or 'nonlinear', got {truth!r}")
+    xh = filter_data(dm, run, J)
+    return {"t": run.t, "err": xh - x, "sigma": run.sigma, "names": dm.state_names, "exp": exp,
+            "run": run, "dm": dm, "prior": prior, "seed": seed, "truth": truth}
 
 
 def save_all(out: str, hours: float = 24.0, N: int = 2000, variant: str = "paper", progress=print) -> list:

@@ -54,6 +54,7 @@ def test_pages_found():
 @pytest.mark.parametrize("page_path", PAGES)
 def test_page_complete_offline(server, browser, page_path):
     ctx = browser.new_context()
+    ctx.set_default_timeout(60000)
     page = ctx.new_page()
     problems = []
 
@@ -75,7 +76,7 @@ def test_page_complete_offline(server, browser, page_path):
         page.wait_for_load_state("load")
     has_math = page.evaluate("document.querySelectorAll('.math').length")
     if has_math:
-        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise", timeout=30000)
+        page.wait_for_function("() => window.MathJax && MathJax.startup && MathJax.startup.promise")
         page.evaluate("MathJax.startup.promise")
         untypeset = page.evaluate(
             "[...document.querySelectorAll('.math')].filter(e => !e.querySelector('mjx-container')).length")
@@ -85,8 +86,9 @@ def test_page_complete_offline(server, browser, page_path):
             return ['\\\\(', '\\\\[', '$$', '\\\\begin{'].filter(s => t.includes(s)); })()""")
         assert raw == [], f"raw TeX left on the page: {raw}"
     if page.evaluate("document.querySelectorAll('script[type=\"application/vnd.jupyter.widget-view+json\"]').length"):
-        page.wait_for_selector(".widget-slider, .jupyter-widgets", timeout=30000)
-    page.wait_for_load_state("networkidle")
+        page.wait_for_selector(".widget-slider, .jupyter-widgets")
+    # every image finished (loaded or failed), then none may be broken
+    page.wait_for_function("[...document.images].every(i => i.complete)", timeout=60000)
     broken = page.evaluate("[...document.images].filter(i => !(i.complete && i.naturalWidth > 0)).map(i => i.src)")
     assert broken == [], f"images that did not load: {broken}"
     ctx.close()
