@@ -29,7 +29,7 @@ from .model import continuous_model
 from .params import Experiment, check_digits, check_positive
 from .precision import Precision
 
-__all__ = ["ObservabilityResult", "observability", "krylov_operator", "PoleWarning",
+__all__ = ["ObservabilityResult", "observability", "exact_rank", "krylov_operator", "PoleWarning",
            "smallest_singular_values"]
 
 
@@ -112,8 +112,19 @@ def observability(exp: Experiment, dps: int = 50, tau: float | None = None,
     with mpmath.workdps(work):
         tau = mpmath.mpf(1) / m.precision.num(exp.site.earth_rate) if tau is None else mpmath.mpf(check_positive("tau", tau))
         O = krylov_operator(m.F, m.H, tau)
-        # column normalisation x = D z: the rank is unchanged, the singular values comparable
+        # a column that is zero in exact arithmetic (a state no residual ever sees) comes out
+        # as round-off; normalising it would turn that noise into a unit column.  Compare each
+        # column with the same operator built from |F|, |H| (no cancellation possible): below
+        # 10^-dps of it, the column is zero.
+        Oabs = krylov_operator(np.abs(m.F), np.abs(m.H), tau)
         cn = [mpmath.sqrt(sum(O[i][j] ** 2 for i in range(len(O)))) for j in range(n)]
+        ca = [mpmath.sqrt(sum(Oabs[i][j] ** 2 for i in range(len(O)))) for j in range(n)]
+        for j in range(n):
+            if cn[j] <= mpmath.mpf(10) ** (-dps) * ca[j]:
+                cn[j] = mpmath.mpf(0)
+                for row in O:
+                    row[j] = mpmath.mpf(0)
+        # column normalisation x = D z: the rank is unchanged, the singular values comparable
         D = [1 / c if c > 0 else mpmath.mpf(1) for c in cn]
         A = mpmath.matrix(n, n)
         for i in range(n):
@@ -151,6 +162,32 @@ def observability(exp: Experiment, dps: int = 50, tau: float | None = None,
                       f"{n - rank} unobservable direction(s); g components not estimable: {lost or 'none'}",
                       PoleWarning, stacklevel=2)
     return res
+
+
+def exact_rank(exp: Experiment) -> dict:
+    """Rank and null space of the observability operator in exact rational arithmetic.
+
+    An independent proof of what :func:`observability` estimates: the model is built by the
+    same definition with :class:`~gravalign.precision.ExactPrecision` (every parameter an exact
+    rational; the latitude must have a rational cosine and sine, e.g. 0, +-90 or
+    :func:`~gravalign.precision.pythagorean_latitude`), the Krylov matrix [H; HF; ...; HF^(n-1)]
+    is formed exactly and sympy computes its rank and a basis of its null space.
+
+    Returns ``{"rank": int, "n": int, "null_space": [{state: coefficient (str)}, ...]}``.
+    """
+    import sympy as sp
+
+    from .precision import ExactPrecision
+    m = continuous_model(exp, ExactPrecision())
+    F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
+    blocks, B = [], H
+    for _ in range(m.n):
+        blocks.append(B)
+        B = B * F
+    O = sp.Matrix.vstack(*blocks)
+    null = O.nullspace()
+    out = [{m.state_names[i]: str(v[i]) for i in range(m.n) if v[i] != 0} for v in null]
+    return {"rank": m.n - len(null), "n": m.n, "null_space": out}
 
 
 def smallest_singular_values(exp: Experiment, latitudes, k: int = 3, dps: int = 50, **kw) -> np.ndarray:

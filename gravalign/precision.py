@@ -15,7 +15,8 @@ import numpy as np
 
 from .params import check_digits
 
-__all__ = ["Precision", "FLOAT64", "to_float", "to_mp_matrix", "from_mp_matrix"]
+__all__ = ["Precision", "ExactPrecision", "FLOAT64", "to_float", "to_mp_matrix", "from_mp_matrix",
+           "pythagorean_latitude"]
 
 
 @dataclass(frozen=True)
@@ -136,3 +137,82 @@ def from_mp_matrix(m: mpmath.matrix) -> np.ndarray:
         for j in range(m.cols):
             out[i, j] = m[i, j]
     return out
+
+
+class ExactPrecision(Precision):
+    """Exact rational arithmetic (sympy), for proofs of rank rather than estimates of it.
+
+    Every parameter is read as the exact decimal it prints as (``7.292115e-05`` ->
+    ``7292115/10^11``).  A latitude is accepted only where its cosine and sine are rational
+    (0, +-90, or a Pythagorean angle such as atan(3/4) = 36.8698... deg, detected with
+    ``sympy.nsimplify`` and checked exactly: cos^2 + sin^2 = 1); square roots stay symbolic.
+    The same model definition (:func:`gravalign.model.continuous_model`) then yields F and H
+    with exact entries.
+    """
+
+    def __init__(self):
+        object.__setattr__(self, "dps", None)
+
+    @property
+    def is_float(self) -> bool:
+        return False
+
+    @property
+    def dtype(self):
+        return object
+
+    def context(self):
+        import contextlib
+        return contextlib.nullcontext()
+
+    def num(self, x):
+        import sympy as sp
+        if isinstance(x, sp.Basic):
+            return x
+        if isinstance(x, float):
+            return sp.Rational(repr(x))
+        return sp.Rational(x)
+
+    @property
+    def pi(self):
+        import sympy as sp
+        return sp.pi
+
+    def sin(self, x):
+        import sympy as sp
+        return sp.sin(x)
+
+    def cos(self, x):
+        import sympy as sp
+        return sp.cos(x)
+
+    def sqrt(self, x):
+        import sympy as sp
+        return sp.sqrt(x)
+
+    def cos_sin_deg(self, deg):
+        import sympy as sp
+        d = float(deg)
+        if abs(d) == 90.0:
+            return sp.Integer(0), sp.Integer(int(math.copysign(1, d)))
+        c = sp.nsimplify(math.cos(math.radians(d)), tolerance=1e-12, rational=True)
+        s = sp.nsimplify(math.sin(math.radians(d)), tolerance=1e-12, rational=True)
+        if c ** 2 + s ** 2 != 1:
+            raise ValueError(f"latitude {deg!r} has no rational cosine and sine; exact arithmetic "
+                             "needs 0, +-90 or a Pythagorean angle such as atan(3/4)")
+        return c, s
+
+    def zeros(self, n: int, m: int | None = None) -> np.ndarray:
+        import sympy as sp
+        shape = (n,) if m is None else (n, m)
+        a = np.empty(shape, dtype=object)
+        a.fill(sp.Integer(0))
+        return a
+
+
+def pythagorean_latitude(a: int, b: int) -> float:
+    """The latitude (deg) whose cosine and sine are a/c and b/c, c = sqrt(a^2 + b^2) integer."""
+    c = math.isqrt(a * a + b * b)
+    if c * c != a * a + b * b:
+        raise ValueError(f"({a}, {b}) is not a Pythagorean pair")
+    return math.degrees(math.atan2(b, a))

@@ -7,7 +7,8 @@ import scipy.linalg
 
 import gravalign as ga
 from gravalign.model import fixed_base_vectors, skew
-from gravalign.observability import PoleWarning, observability
+from gravalign.observability import PoleWarning, exact_rank, observability
+from gravalign.precision import pythagorean_latitude
 
 
 def quiet(exp, **kw):
@@ -26,7 +27,33 @@ def test_paper_3d_full_rank_away_from_pole(lat):
 def test_pole_reports_loss_explicitly(lat):
     with pytest.warns(PoleWarning, match="geographic pole"):
         r = observability(ga.Experiment.paper(latitude=lat))
-    assert r.rank == 14 and len(r.null_space) == 4
+    ex = exact_rank(ga.Experiment.paper(latitude=lat))
+    assert r.rank == ex["rank"] < 18 and len(r.null_space) == 18 - ex["rank"]
+    assert all(r.g_estimable.values())
+
+
+LATS_EXACT = [0.0, pythagorean_latitude(4, 3), -pythagorean_latitude(24, 7), 90.0]
+
+
+@pytest.mark.parametrize("variant", ["paper", "derived", "derived-tilt", "derived-gradient"])
+@pytest.mark.parametrize("dims", [3, 2])
+def test_numerical_rank_equals_exact_rational_rank(variant, dims):
+    """Independent proof: exact rational Krylov rank (sympy) at latitudes with rational cos, sin."""
+    for lat in LATS_EXACT:
+        e = ga.Experiment.paper(latitude=lat, variant=variant, dims=dims)
+        assert quiet(e).rank == exact_rank(e)["rank"], (variant, dims, lat)
+
+
+def test_exact_pole_null_space_is_the_physical_one():
+    """At the pole p = 0: tilt + position pairs, azimuth, and all three gyro errors."""
+    ns = exact_rank(ga.Experiment.paper(latitude=90.0))["null_space"]
+    assert {"dq2": "6371000", "beta1": "1"} in ns and {"dq1": "-6371000", "beta2": "1"} in ns
+    assert {"beta3": "1"} in ns and {"v1": "1"} in ns and {"v2": "1"} in ns and {"v3": "1"} in ns
+
+
+def test_exact_precision_rejects_irrational_latitudes():
+    with pytest.raises(ValueError, match="no rational cosine and sine"):
+        exact_rank(ga.Experiment.paper(latitude=45.0))
 
 
 def test_rank_does_not_depend_on_digits():
@@ -89,6 +116,6 @@ def test_cli_observability_json():
     out = subprocess.run([sys.executable, "-m", "gravalign", "observability", "--latitude", "90",
                           "--variant", "paper", "--dims", "3", "--json"], capture_output=True, text=True, check=True)
     d = json.loads(out.stdout)
-    assert d["rank"] == 14 and len(d["singular_values"]) == 18
+    assert d["rank"] == exact_rank(ga.Experiment.paper(latitude=90.0))["rank"] and len(d["singular_values"]) == 18
     assert set(d["g_estimable"]) == {"g1", "g2", "g3"}
     assert all(isinstance(v, dict) for v in d["null_space"])
