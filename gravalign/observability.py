@@ -19,6 +19,7 @@ the wrong tool where a variant has the unstable vertical channel: e^{sqrt 2 w_s 
 """
 from __future__ import annotations
 
+import math
 import warnings
 from dataclasses import dataclass
 
@@ -29,7 +30,7 @@ from .model import continuous_model
 from .params import Experiment, check_digits, check_positive
 from .precision import Precision
 
-__all__ = ["ObservabilityResult", "observability", "exact_rank", "krylov_operator", "PoleWarning",
+__all__ = ["ObservabilityResult", "observability", "exact_rank", "latitude_minor", "krylov_operator", "PoleWarning",
            "smallest_singular_values"]
 
 
@@ -188,6 +189,93 @@ def exact_rank(exp: Experiment) -> dict:
     null = O.nullspace()
     out = [{m.state_names[i]: str(v[i]) for i in range(m.n) if v[i] != 0} for v in null]
     return {"rank": m.n - len(null), "n": m.n, "null_space": out}
+
+
+def _exact_krylov_at(exp: Experiment, t):
+    """Exact Krylov matrix with cos(phi) = (1-t^2)/(1+t^2), sin(phi) = 2t/(1+t^2) (t = tan(phi/2))."""
+    import sympy as sp
+
+    from .precision import ExactPrecision
+
+    class AtT(ExactPrecision):
+        def cos_sin_deg(self, deg):
+            return (1 - t ** 2) / (1 + t ** 2), 2 * t / (1 + t ** 2)
+
+    m = continuous_model(exp, AtT())
+    F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
+    blocks, B = [], H
+    for _ in range(m.n):
+        blocks.append(B)
+        B = B * F
+    return sp.Matrix.vstack(*blocks), H.rows
+
+
+def latitude_minor(exp: Experiment) -> dict:
+    """A maximal non-zero minor of the exact observability matrix as a function of latitude.
+
+    With t = tan(phi/2), every entry of the block H F^k is a polynomial of degree <= 2k over
+    (1 + t^2)^k, so for a minor made of rows from blocks k_1..k_r the product
+    det(t) (1 + t^2)^(sum k_i) is a polynomial of degree <= 2 sum k_i.  It is recovered exactly
+    by interpolation through that many + 1 rational points (each an exact rational
+    determinant) and factored by sympy.  Rows and columns are chosen greedily at t = 1/3 to
+    give the generic rank r.  A minor equal to K cos^m(phi) proves: rank r wherever
+    cos(phi) != 0, i.e. everywhere except at the geographic poles.
+
+    Where the minor vanishes (``zeros_deg``, the real zeros in [-90, 90]) the rank may still be
+    r through another minor: :func:`exact_rank` settles those latitudes when they have a
+    rational cosine and sine (0 and +-90 deg in every case of this model).
+
+    Returns ``{"rank": r, "rows": [...], "cols": [state names], "factors": [(str, multiplicity)],
+    "trig": {"sin_power", "cos_power", "constant"} or None, "zeros_deg": [...]}``; ``trig`` is
+    set when the minor is exactly K sin^a(phi) cos^m(phi).  The latitude of ``exp`` is not used.
+    """
+    import sympy as sp
+    t = sp.Symbol("t")
+    O0, nrow = _exact_krylov_at(exp, sp.Rational(1, 3))
+    r = O0.rank()
+    rows, cur = [], sp.zeros(0, O0.cols)
+    for i in range(O0.rows):
+        trial = cur.col_join(O0[i, :])
+        if trial.rank() > cur.rows:
+            rows.append(i)
+            cur = trial
+        if len(rows) == r:
+            break
+    cols, curc = [], sp.zeros(r, 0)
+    for j in range(O0.cols):
+        trial = curc.row_join(cur[:, j])
+        if trial.rank() > curc.cols:
+            cols.append(j)
+            curc = trial
+        if len(cols) == r:
+            break
+    ksum = sum(i // nrow for i in rows)
+    deg = 2 * ksum
+    pts = []
+    for j in range(deg + 1):
+        tv = sp.Rational(j + 1, 2 * deg + 7)
+        Oj, _ = _exact_krylov_at(exp, tv)
+        pts.append((tv, Oj.extract(rows, cols).det(method="bareiss") * (1 + tv ** 2) ** ksum))
+    poly = sp.Poly(sp.expand(sp.interpolate(pts, t)), t)
+    const, facs = sp.factor_list(poly.as_expr())
+    factors = [(str(f), int(e)) for f, e in facs]
+    # t = tan(phi/2): cos = (1 - t^2)/(1 + t^2), sin = 2t/(1 + t^2).  If the polynomial is
+    # K' t^a (t - 1)^m (t + 1)^m (t^2 + 1)^b, the minor is K sin^a cos^m (a monomial in trig).
+    mult = {str(f): e for f, e in facs}
+    a, m_ = mult.get("t", 0), mult.get("t - 1", 0)
+    trig = None
+    if set(mult) <= {"t", "t - 1", "t + 1", "t**2 + 1"} and mult.get("t + 1", 0) == m_ \
+            and mult.get("t**2 + 1", 0) == ksum - m_ - a:
+        K = const * (-1) ** m_ / sp.Integer(2) ** a
+        trig = {"sin_power": int(a), "cos_power": int(m_), "constant": f"{float(K):.6e}"}
+    zeros = set()
+    for f, _ in facs:
+        for root in sp.Poly(f, t).real_roots():
+            if -1 <= root <= 1:
+                zeros.add(round(2 * math.degrees(math.atan(float(root))), 9))
+    from .model import state_names
+    return {"rank": int(r), "rows": rows, "cols": [state_names(exp.dims)[j] for j in cols],
+            "factors": factors, "trig": trig, "zeros_deg": sorted(zeros)}
 
 
 def smallest_singular_values(exp: Experiment, latitudes, k: int = 3, dps: int = 50, **kw) -> np.ndarray:

@@ -119,3 +119,30 @@ def test_cli_observability_json():
     assert d["rank"] == exact_rank(ga.Experiment.paper(latitude=90.0))["rank"] and len(d["singular_values"]) == 18
     assert set(d["g_estimable"]) == {"g1", "g2", "g3"}
     assert all(isinstance(v, dict) for v in d["null_space"])
+
+
+def test_paper_claim_proved_symbolically():
+    """A maximal minor of the printed 3D model equals K cos^8(phi): rank 18 wherever cos != 0."""
+    import sympy as sp
+    from gravalign.observability import _exact_krylov_at, latitude_minor
+    e = ga.Experiment.paper()
+    r = latitude_minor(e)
+    assert r["rank"] == 18 and r["zeros_deg"] == [-90.0, 90.0]
+    assert r["trig"]["sin_power"] == 0 and r["trig"]["cos_power"] == 8
+    # independent check of the closed form at a point not used by the interpolation
+    tv = sp.Rational(5, 7)
+    O, _ = _exact_krylov_at(e, tv)
+    idx = [ga.state_names(3).index(c) for c in r["cols"]]
+    det = O.extract(r["rows"], idx).det(method="berkowitz")
+    cos = (1 - tv ** 2) / (1 + tv ** 2)
+    assert float(det) == pytest.approx(float(r["trig"]["constant"]) * float(cos) ** 8, rel=1e-6)
+
+
+@pytest.mark.parametrize("variant,dims", [("paper", 2), ("derived", 3)])
+def test_minor_zeros_are_where_exact_rank_drops(variant, dims):
+    from gravalign.observability import latitude_minor
+    e = ga.Experiment.paper(variant=variant, dims=dims)
+    r = latitude_minor(e)
+    assert set(r["zeros_deg"]) <= {-90.0, 0.0, 90.0}
+    assert exact_rank(e.replace(latitude=pythagorean_latitude(4, 3)))["rank"] == r["rank"]
+    assert exact_rank(e.replace(latitude=90.0))["rank"] < r["rank"]
