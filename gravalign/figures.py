@@ -207,8 +207,10 @@ def kalman_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: 
             "run": run, "dm": dm, "prior": prior, "seed": seed, "truth": truth}
 
 
-def save_all(out: str, hours: float = 24.0, N: int = 2000, variant: str = "paper", progress=print) -> list:
-    """Write Figs. 1-7 (PNG and PDF) to directory ``out``; returns the file names."""
+def save_all(out: str, hours: float = 24.0, N: int = 2000, variant: str = "paper", progress=print,
+             extras: bool = True) -> list:
+    """Write Figs. 1-7 and (``extras``) the book's extra figures, PNG and PDF, to directory
+    ``out``; returns the file names."""
     import pathlib
 
     from .conditioning import condition_curve, float64_condition
@@ -235,6 +237,18 @@ def save_all(out: str, hours: float = 24.0, N: int = 2000, variant: str = "paper
     for grp, (a, b) in _FIGNO.items():
         save(fig_errors(r["t"], r["err"], r["sigma"], r["names"], grp, exp), f"fig{a}_errors_{grp}")
         save(fig_sigmas(r["t"], r["sigma"], r["names"], grp, exp), f"fig{b}_sigma_{grp}")
+    if extras:
+        from .observability import smallest_singular_values
+        from .simulation import VARIANT_OF_GRAVITY
+        from .verification import convergence_study
+        progress("extra figures: observability near the pole, linearisation check, Schuler loop ...")
+        lats = np.array([0, 30, 60, 75, 85, 88, 89, 89.9, 89.99, 90])
+        save(singular_value_vs_latitude(lats, smallest_singular_values(exp, lats, k=3), exp.variant, exp.dims),
+             "extra_observability_vs_latitude")
+        studies = [convergence_study(exp, v, g) for g, v in VARIANT_OF_GRAVITY.items()]
+        studies.append(convergence_study(exp, "paper", "true-position"))
+        save(convergence_plot(studies), "extra_linearisation_check")
+        save(schuler_comparison(exp), "extra_schuler_loop")
     return files
 
 
@@ -245,12 +259,13 @@ def _register():
         p.add_argument("--out", required=True, help="output directory")
         p.add_argument("--hours", type=float, default=24.0, help="Kalman horizon, hours")
         p.add_argument("--N", type=int, default=2000, help="largest N of Fig. 1")
+        p.add_argument("--no-extras", action="store_true", help="only Figs. 1-7")
 
     @subcommand("figures", cfg)
     def _figs(args):
         import sys
         files = save_all(args.out, hours=args.hours, N=args.N, variant=args.variant,
-                         progress=lambda s: print(s, file=sys.stderr, flush=True))
+                         progress=lambda s: print(s, file=sys.stderr, flush=True), extras=not args.no_extras)
         return {"files": files}
 
 
