@@ -176,38 +176,27 @@ def exact_rank(exp: Experiment) -> dict:
 
     Returns ``{"rank": int, "n": int, "null_space": [{state: coefficient (str)}, ...]}``.
     """
-    import sympy as sp
-
-    from .precision import ExactPrecision
-    m = continuous_model(exp, ExactPrecision())
-    F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
-    blocks, B = [], H
-    for _ in range(m.n):
-        blocks.append(B)
-        B = B * F
-    O = sp.Matrix.vstack(*blocks)
+    O, _, m = _exact_krylov(exp)
     null = O.nullspace()
     out = [{m.state_names[i]: str(v[i]) for i in range(m.n) if v[i] != 0} for v in null]
     return {"rank": m.n - len(null), "n": m.n, "null_space": out}
 
 
-def _exact_krylov_at(exp: Experiment, t):
-    """Exact Krylov matrix with cos(phi) = (1-t^2)/(1+t^2), sin(phi) = 2t/(1+t^2) (t = tan(phi/2))."""
+def _exact_krylov(exp: Experiment, t=None):
+    """Exact Krylov matrix [H; HF; ...; HF^(n-1)] (sympy), the number of residuals, the model.
+
+    ``t`` replaces the latitude by cos = (1-t^2)/(1+t^2), sin = 2t/(1+t^2) (t = tan(phi/2)).
+    """
     import sympy as sp
 
     from .precision import ExactPrecision
-
-    class AtT(ExactPrecision):
-        def cos_sin_deg(self, deg):
-            return (1 - t ** 2) / (1 + t ** 2), 2 * t / (1 + t ** 2)
-
-    m = continuous_model(exp, AtT())
+    m = continuous_model(exp, ExactPrecision(t))
     F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
     blocks, B = [], H
     for _ in range(m.n):
         blocks.append(B)
         B = B * F
-    return sp.Matrix.vstack(*blocks), H.rows
+    return sp.Matrix.vstack(*blocks), H.rows, m
 
 
 def latitude_minor(exp: Experiment) -> dict:
@@ -231,7 +220,7 @@ def latitude_minor(exp: Experiment) -> dict:
     """
     import sympy as sp
     t = sp.Symbol("t")
-    O0, nrow = _exact_krylov_at(exp, sp.Rational(1, 3))
+    O0, nrow, _ = _exact_krylov(exp, sp.Rational(1, 3))
     r = O0.rank()
     rows, cur = [], sp.zeros(0, O0.cols)
     for i in range(O0.rows):
@@ -254,7 +243,7 @@ def latitude_minor(exp: Experiment) -> dict:
     pts = []
     for j in range(deg + 1):
         tv = sp.Rational(j + 1, 2 * deg + 7)
-        Oj, _ = _exact_krylov_at(exp, tv)
+        Oj = _exact_krylov(exp, tv)[0]
         pts.append((tv, Oj.extract(rows, cols).det(method="bareiss") * (1 + tv ** 2) ** ksum))
     poly = sp.Poly(sp.expand(sp.interpolate(pts, t)), t)
     const, facs = sp.factor_list(poly.as_expr())

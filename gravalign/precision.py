@@ -147,11 +147,13 @@ class ExactPrecision(Precision):
     (0, +-90, or a Pythagorean angle such as atan(3/4) = 36.8698... deg, detected with
     ``sympy.nsimplify`` and checked exactly: cos^2 + sin^2 = 1); square roots stay symbolic.
     The same model definition (:func:`gravalign.model.continuous_model`) then yields F and H
-    with exact entries.
+    with exact entries.  With ``t`` given, the latitude is ignored and cos, sin are the
+    rational functions of t = tan(phi/2): (1 - t^2)/(1 + t^2), 2t/(1 + t^2) (t may be a symbol).
     """
 
-    def __init__(self):
+    def __init__(self, t=None):
         object.__setattr__(self, "dps", None)
+        object.__setattr__(self, "t", t)
 
     @property
     def is_float(self) -> bool:
@@ -192,6 +194,9 @@ class ExactPrecision(Precision):
 
     def cos_sin_deg(self, deg):
         import sympy as sp
+        if self.t is not None:
+            t = self.t
+            return (1 - t ** 2) / (1 + t ** 2), 2 * t / (1 + t ** 2)
         d = float(deg)
         if abs(d) == 90.0:
             return sp.Integer(0), sp.Integer(int(math.copysign(1, d)))

@@ -124,14 +124,14 @@ def test_cli_observability_json():
 def test_paper_claim_proved_symbolically():
     """A maximal minor of the printed 3D model equals K cos^8(phi): rank 18 wherever cos != 0."""
     import sympy as sp
-    from gravalign.observability import _exact_krylov_at, latitude_minor
+    from gravalign.observability import _exact_krylov, latitude_minor
     e = ga.Experiment.paper()
     r = latitude_minor(e)
     assert r["rank"] == 18 and r["zeros_deg"] == [-90.0, 90.0]
     assert r["trig"]["sin_power"] == 0 and r["trig"]["cos_power"] == 8
     # independent check of the closed form at a point not used by the interpolation
     tv = sp.Rational(5, 7)
-    O, _ = _exact_krylov_at(e, tv)
+    O = _exact_krylov(e, tv)[0]
     idx = [ga.state_names(3).index(c) for c in r["cols"]]
     det = O.extract(r["rows"], idx).det(method="berkowitz")
     cos = (1 - tv ** 2) / (1 + tv ** 2)
