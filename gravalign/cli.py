@@ -1,7 +1,8 @@
 """Command line: ``python -m gravalign SUBCOMMAND``.
 
 Every subcommand accepts ``--latitude`` (deg), ``--radius`` (m) and ``--earth-rate``
-(rad/s).  Bad values exit with status 2 and the ValueError's message.
+(rad/s).  Bad values exit with status 2 and the ValueError's message.  ``--json`` output is
+strict JSON: a non-finite value (lg mu of a singular operator) is written as ``null``.
 """
 from __future__ import annotations
 
@@ -80,14 +81,27 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         result = SUBCOMMANDS[args.command][1](args)
-    except ValueError as exc:
+    except (ValueError, ArithmeticError) as exc:    # bad input; a float64 filter form breaking down
         print(f"error: {exc}", file=sys.stderr)
         return 2
     if getattr(args, "json", False) or not isinstance(result, str):
-        print(json.dumps(result, default=_json_default))
+        # strict JSON: a non-finite number (e.g. lg mu of a singular operator) is written as null
+        print(json.dumps(_finite_or_null(result), default=_json_default, allow_nan=False))
     else:
         print(result)
     return 0
+
+
+def _finite_or_null(o):
+    if isinstance(o, float):
+        return o if np.isfinite(o) else None
+    if isinstance(o, dict):
+        return {k: _finite_or_null(v) for k, v in o.items()}
+    if isinstance(o, (list, tuple)):
+        return [_finite_or_null(v) for v in o]
+    if isinstance(o, np.ndarray):
+        return _finite_or_null(to_float(o).tolist())
+    return o
 
 
 def _json_default(o):

@@ -90,5 +90,6 @@ def test_parse_N():
 def test_cli_conditioning_json():
     out = subprocess.run([sys.executable, "-m", "gravalign", "conditioning", "--latitude", "45", "--h", "100",
                           "--N", "2,10,50", "--dps", "50", "--json"], capture_output=True, text=True, check=True)
-    d = json.loads(out.stdout.replace("Infinity", "1e999"))
+    d = json.loads(out.stdout)                 # strict JSON: mu(2) = inf is written as null
     assert d["N"] == [2, 10, 50] and len(d["original"]) == len(d["normalised"]) == 3
+    assert d["original"][0] is None and d["original"][1] == pytest.approx(16.8775, abs=1e-3)

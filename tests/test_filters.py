@@ -125,3 +125,10 @@ def test_cli_filter_json():
     d = json.loads(out.stdout)
     assert d["t"][-1] == 3600.0 and len(d["sigma"]) == len(d["t"])
     assert len(d["sigma"][0]) == len(d["state_names"]) == 18
+
+
+def test_cli_reports_breakdown_instead_of_a_traceback():
+    out = subprocess.run([sys.executable, "-m", "gravalign", "filter", "--variant", "derived", "--form",
+                          "conventional", "--hours", "2", "--json"], capture_output=True, text=True)
+    assert out.returncode == 2
+    assert "not positive definite" in out.stderr and "Traceback" not in out.stderr
