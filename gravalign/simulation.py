@@ -34,9 +34,11 @@ difference equations
 obtained from the INS equations by subtracting the truth without any approximation (the
 fixed-base identities q' = Omega q + p = 0 and F = -G_true - Omega p cancel exactly).  Its
 error-free run is zero to the last bit.  ``form="physical"`` integrates q^, p^, C as the INS
-does; it agrees with the difference form to round-off, but the force balance
-|G| ~ 9.8 m/s^2 carries a relative rounding error ~1e-16 that integrates twice to ~1e-5 m
-over a day, which is why it is not the default.  Both use classical RK4 with a fixed step
+does (it carries |q| = 6.4e6 m and |G| = 9.8 m/s^2 through every step); it agrees with the
+difference form to round-off, about 1e-12 of the residuals (measured: 8e-7 m on residuals of
+6e5 m after a day with the reference errors of :mod:`gravalign.verification`), and is kept as
+the independent check of the difference form (``tests/test_simulation.py``).
+Both use classical RK4 with a fixed step
 ``dt``: global error O(dt^4); for dt = 5 s and the rates of this problem (u, and the Schuler
 rate 1.2e-3 rad/s where a variant has it) the step error is below 1e-9 of the solution.
 """
