@@ -14,8 +14,8 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 import gravalign as ga
+from gravalign import discretise
 from gravalign import realins as ri
-from gravalign.discretisation import discretise
 from gravalign.rotation import parse_rotation
 
 
@@ -28,7 +28,8 @@ def timed(f, *a, **k):
 def naive_steps(exp, variant, cfg, steps):
     """filterpy with a fresh discretisation every step; returns the last sigma."""
     from filterpy.kalman import KalmanFilter
-    from gravalign.model import continuous_model
+
+    from gravalign import continuous_model
     rot = parse_rotation(cfg.rotation)
     mats = rot.matrices
     cm = [continuous_model(exp, variant=variant, aids=cfg.aids, orientation=None if rot.kind == "none" else M)

@@ -9,7 +9,7 @@ import time
 import numpy as np
 
 import gravalign as ga
-from gravalign import montecarlo
+from gravalign import kalman as montecarlo
 from gravalign.conditioning import condition_curve, float64_condition
 from gravalign.naive import direct_svd_lg_mu, mpmath_joseph_filter
 
@@ -47,18 +47,18 @@ def main():
     print(f"  float64 SVD/QR/normal per N, every 20th N: {t64:.1f} s -> all N ~{t64 * 20:.0f} s")
     dm = ga.discrete_model(exp)
     P0 = ga.Prior().covariance(exp, dm.state_names)
-    _, t_mp = timed(ga.covariance_run, dm, P0, 4320, form="mp50")
+    _, t_mp = timed(ga.kalman.covariance_run, dm, P0, 4320, form="mp50")
     print(f"50-digit Arb filter, 24 h, 4320 steps: {t_mp:.1f} s (target 30 s)")
     _, t_naive = timed(mpmath_joseph_filter, exp, 20)
     print(f"  naive: mpmath matrices, Joseph form, 20 steps {t_naive:.1f} s -> 4320 steps "
           f"~{t_naive / 20 * 4320:.0f} s; ratio {t_naive / 20 * 4320 / t_mp:.0f}x")
-    _, t_sq = timed(ga.covariance_run, dm, P0, 3 * 4320, form="sqrt")
+    _, t_sq = timed(ga.kalman.covariance_run, dm, P0, 3 * 4320, form="sqrt")
     print(f"float64 square-root filter, 72 h: {t_sq:.2f} s (target 1 s)")
     sched = ga.ModelSchedule((dm, dm), (90, 90))          # the time-varying path, same matrices
-    _, t_sch = timed(ga.covariance_run, sched, P0, 3 * 4320, form="sqrt")
+    _, t_sch = timed(ga.kalman.covariance_run, sched, P0, 3 * 4320, form="sqrt")
     print(f"  the same as a two-segment ModelSchedule: {t_sch:.2f} s; ratio {t_sch / t_sq:.2f} "
           f"(constant model = one-segment schedule: no cost for the time-varying interface)")
-    _, t_mc = timed(ga.monte_carlo, dm, P0, 4320, runs=1000, seed=0)
+    _, t_mc = timed(ga.kalman.monte_carlo, dm, P0, 4320, runs=1000, seed=0)
     print(f"Monte Carlo 1000 runs x 4320 steps (truth, filter, NEES/NIS): {t_mc:.1f} s (target 10 s)")
     _, t_fp = timed(filterpy_runs, dm, P0, 4320, 3)
     print(f"  naive: filterpy KalmanFilter loop, 3 runs {t_fp:.1f} s -> 1000 runs ~{t_fp / 3 * 1000:.0f} s; "

@@ -1,4 +1,4 @@
-"""Redraw time of the live ipywidgets explorers (gravalign.widgets); the target is <= 1 s.
+"""Redraw time of the live ipywidgets explorers (gravalign.explorers); the target is <= 1 s.
 
 Run on demand: ``python bench/widgets_redraw.py``.  For each explorer, every control is set
 to a few new values through :meth:`LiveExplorer.set` (the callback a reader's change runs:
@@ -14,7 +14,7 @@ import matplotlib
 
 matplotlib.use("Agg")
 
-from gravalign import widgets  # noqa: E402
+from gravalign import explorers as widgets
 
 MOVES = {
     "sigma_explorer": [("latitude", 30.0), ("latitude", 80.0), ("sigma_q", 1.0), ("grade", "tactical"),

@@ -1,63 +1,112 @@
 """gravalign: INS alignment on a fixed base with 3D gravimetry (Devyatisilny & Chislov).
 
-Public API (the book tells the story behind each piece):
+This package's namespace is the model, eqs. (1)-(8): the parameters, precision, variants, the
+continuous and discrete model and the prior. Every other idea is a module or a subpackage of its
+own, imported on first use (``import gravalign`` loads neither matplotlib nor sympy nor plotly):
 
-* parameters: :class:`Site`, :class:`Sensors`, :class:`Gnss`, :class:`Experiment`,
-  :data:`SENSOR_GRADES`, unit helpers :func:`deg_per_hour`, :func:`mgal`, :func:`micro_g`
-* precision: :class:`Precision` (float64 or mpmath digits), :class:`ExactPrecision` (rationals)
-* model (eqs. (3)-(6)): :func:`continuous_model`, :func:`variants`, :func:`get_variant`
-* discrete model (eqs. (7)-(8)): :func:`discrete_model`, :func:`discretise`, :class:`ModelSchedule`
-* filter (eq. (8), Figs. 2-7): :class:`Prior`, :func:`covariance_run`, :func:`filter_data`,
-  :func:`rts_smoother`, :func:`monte_carlo`, :func:`run_experiment`
+=================  ==========================================================================
+``units``          units and constants (``MGAL`` = m/s^2 per mGal, ``ARCSEC`` = rad per arcsec)
+``validation``     the checks of every user-given value and the ranges table
+``budget``         time and memory estimates of a run, the refusal over the limits
+``aids``           attitude / azimuth references (extra measurement rows and bias states)
+``rotation``       IMU indexing schedules (time-varying models)
+``kalman``         the filter of eq. (8) in every form, data filter, smoother, Monte Carlo
+``observability``  ranks: Krylov at chosen digits, exact rationals, Gramians of turned models
+``conditioning``   Fig. 1: mu(N) certified in Arb, and in float64
+``simulation``     the nonlinear INS, its sensor errors, the linearisation check
+``experiments``    the paper's Kalman experiment (Figs. 2-7), the Schuler study
+``realins``        can a real INS weigh the Earth: realisable models, aids, design, the peer
+``derivation``     eqs. (3)-(4) derived with sympy
+``sweeps``         parameter sweeps over an executor
+``naive``          slow independent references (tests and benchmarks)
+``figures``        every figure of the book (matplotlib)
+``explorers``      interactive figures: static (plotly) and live (ipywidgets)
+``gridmap``        a function mapped over a parameter grid on worker processes
+``lessons``        the chapters' plumbing, one module per chapter
+``cli``            the command line, ``python -m gravalign --help``
+=================  ==========================================================================
 
-Modules, imported on first use (``import gravalign`` loads neither matplotlib nor sympy):
-``kalman``, ``kalman_arb``, ``montecarlo``, ``experiments``, ``simulation`` (nonlinear INS),
-``derivation`` (sympy), ``verification``, ``observability``, ``conditioning`` (Fig. 1), ``naive``
-(slow independent references), ``sweeps``, ``figures``, ``gallery``, ``widgets``, ``explorer``,
-``explorers`` (static interactive figures), ``lessons`` (the chapters' plumbing), and for a real
-INS ``aids``, ``rotation``, ``gramian``, ``realins``, ``realins_design``, ``realins_figures``,
-``peer`` (the inu comparison); command line: ``python -m gravalign --help``.
+Examples
+--------
+>>> import gravalign as ga
+>>> dm = ga.discrete_model(ga.Experiment.paper())
+>>> dm.Phi.shape, dm.H.shape
+((18, 18), (6, 18))
 """
 from __future__ import annotations
 
-import importlib
+import importlib as _importlib
 
-from gravalign.params import SENSOR_GRADES, Experiment, Gnss, Sensors, Site, deg_per_hour, mgal, micro_g
-from gravalign.precision import FLOAT64, ExactPrecision, Precision
-from gravalign.variants import VARIANTS, Variant, get_variant, register_variant
-from gravalign.model import ContinuousModel, continuous_model, state_index, state_names
-from gravalign.discretisation import DiscreteModel, ModelSchedule, discrete_model, discretise
-from gravalign.prior import Prior
-from gravalign.kalman import FilterBreakdown, FilterRun, covariance_run, filter_data, rts_smoother
+from gravalign._discretisation import (
+    AnyModel,
+    DiscreteModel,
+    ModelSchedule,
+    as_schedule,
+    discrete_model,
+    discretise,
+    expm,
+    noise_factor,
+)
+from gravalign._frames import (
+    DELETED_2D_MEAS,
+    DELETED_2D_NOISE,
+    DELETED_2D_STATES,
+    MEAS_NAMES_3D,
+    NOISE_NAMES_3D,
+    STATE_NAMES_3D,
+    check_orientation,
+    fixed_base_vectors,
+    skew,
+    state_index,
+    state_names,
+)
+from gravalign._model import ContinuousModel, continuous_model
+from gravalign._params import SENSOR_GRADES, SURFACE_GRAVITY_RANGE, Experiment, Gnss, Sensors, Site, check_experiment
+from gravalign._precision import (
+    FLOAT64,
+    WORK_DIGITS_MAX,
+    ExactPrecision,
+    Precision,
+    from_mp_matrix,
+    pythagorean_latitude,
+    to_float,
+    to_mp_matrix,
+    working_digits,
+)
+from gravalign._prior import PRIOR_RANGES, Prior
+from gravalign._variants import VARIANTS, Variant, get_variant, register_variant
 
-_LAZY_FUNCTIONS = {"monte_carlo": "montecarlo", "run_experiment": "experiments"}
-_SUBMODULES = ("kalman", "kalman_arb", "montecarlo", "experiments", "simulation", "derivation", "verification",
-               "observability", "conditioning", "naive", "sweeps", "figures", "gallery", "widgets", "explorer",
-               "explorers", "lessons", "aids", "rotation", "gramian", "realins", "realins_design", "realins_figures",
-               "peer", "validation", "budget", "kalman_linalg", "smoother", "conditioning_arb",
-               "conditioning_float64", "observability_exact", "explorer_parts", "explorers_kalman",
-               "explorers_design", "gridmap", "plotstyle", "figures_study", "cli", "frames", "sensor_errors", "realins_truth")
+#: the modules and subpackages of the package, imported on first attribute access
+SUBMODULES = ("units", "validation", "budget", "aids", "rotation", "kalman", "observability", "conditioning",
+              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "figures", "explorers",
+              "gridmap", "lessons", "cli")
 
 
 def variants() -> dict:
-    """Registered model variants: name -> one-line description."""
+    """Registered model variants.
+
+    Returns
+    -------
+    dict
+        Variant name -> one-line description.
+    """
     return {k: v.description for k, v in VARIANTS.items()}
 
 
 def __getattr__(name: str):
-    if name in _LAZY_FUNCTIONS:
-        return getattr(importlib.import_module(f".{_LAZY_FUNCTIONS[name]}", __name__), name)
-    if name in _SUBMODULES:
-        return importlib.import_module(f".{name}", __name__)
+    if name in SUBMODULES:
+        return _importlib.import_module(f"gravalign.{name}")
     raise AttributeError(f"module 'gravalign' has no attribute {name!r}")
 
 
 __all__ = [
-    "Experiment", "Gnss", "Sensors", "Site", "SENSOR_GRADES", "deg_per_hour", "mgal", "micro_g",
-    "FLOAT64", "Precision", "ExactPrecision", "VARIANTS", "Variant", "get_variant", "register_variant",
-    "variants", "ContinuousModel", "continuous_model", "state_names", "state_index",
-    "DiscreteModel", "ModelSchedule", "discretise", "discrete_model",
-    "Prior", "FilterBreakdown", "FilterRun", "covariance_run", "filter_data", "rts_smoother",
-    "monte_carlo", "run_experiment",
+    "AnyModel", "DiscreteModel", "ModelSchedule", "as_schedule", "discrete_model", "discretise", "expm",
+    "noise_factor", "DELETED_2D_MEAS", "DELETED_2D_NOISE", "DELETED_2D_STATES", "MEAS_NAMES_3D",
+    "NOISE_NAMES_3D", "STATE_NAMES_3D", "check_orientation", "fixed_base_vectors", "skew", "state_index",
+    "state_names", "ContinuousModel", "continuous_model", "SENSOR_GRADES", "SURFACE_GRAVITY_RANGE",
+    "Experiment", "Gnss", "Sensors", "Site", "check_experiment", "FLOAT64", "WORK_DIGITS_MAX",
+    "ExactPrecision", "Precision", "from_mp_matrix", "pythagorean_latitude", "to_float", "to_mp_matrix",
+    "working_digits", "PRIOR_RANGES", "Prior", "VARIANTS", "Variant", "get_variant", "register_variant",
+    "variants", "SUBMODULES",
 ]
 __version__ = "0.1.0"

@@ -12,7 +12,7 @@ error states to eq. (6):
 
 The bias is a random constant (b' = 0) whose prior sigma is ``bias``; it is taken in ox (the
 reference's mount is fixed to the base, not to a turning IMU).  :func:`aid_rows` returns what
-:func:`gravalign.model.continuous_model` appends; :func:`aided_prior` composes the filter's P0.
+:func:`gravalign.continuous_model` appends; :func:`aided_prior` composes the filter's P0.
 
 The command-line grammar (:func:`parse_aid`)::
 
@@ -22,17 +22,17 @@ e.g. ``attitude:1arcsec``, ``attitude:1arcsec:bias=5arcsec``, ``azimuth:1e-5rad`
 """
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.params import check_choice, check_range
+from gravalign._prior import Prior
+from gravalign.units import ARCSEC
+from gravalign.validation import check_choice, check_range
 
 __all__ = ["ARCSEC", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
 
-ARCSEC = math.pi / 180 / 3600            #: one second of arc, rad
 AID_KINDS = ("attitude", "azimuth")
 AID_GRAMMAR = ("'attitude:SIGMA' or 'attitude:SIGMA:bias=BIAS' or 'azimuth:SIGMA[:bias=BIAS]', "
                "SIGMA and BIAS a positive number with unit arcsec or rad, e.g. 'attitude:1arcsec:bias=5arcsec'")
@@ -202,7 +202,7 @@ def aid_rows(aids, prec, beta_col: int, n: int):
 
 
 def aided_prior(exp, names, prior=None, aids=()) -> np.ndarray:
-    """Diagonal P0 for a model's ``state_names``: :class:`~gravalign.prior.Prior` for the states of
+    """Diagonal P0 for a model's ``state_names``: :class:`~gravalign.Prior` for the states of
     eq. (3), each aid's ``bias`` squared for its bias states (SI^2).
 
     Parameters
@@ -221,7 +221,6 @@ def aided_prior(exp, names, prior=None, aids=()) -> np.ndarray:
     (n, n) array
         Diagonal covariance, SI^2, in the order of ``names``.
     """
-    from gravalign.prior import Prior
     prior = prior or Prior()
     bias = {nm: a.bias for a in check_aids(aids) for nm in a.bias_names}
     base = [nm for nm in names if nm not in bias]

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+from gravalign._precision import working_digits
+
 __all__ = ["MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS", "check_budget", "estimate_run", "estimate_cost"]
 
 #: what one run may ask of this machine (2 cores, 24 GiB): refused above, with the estimate
@@ -106,8 +108,6 @@ def estimate_cost(Ns, dps: int) -> float:
     float
         Seconds.
     """
-    from gravalign.precision import working_digits   # late import: precision -> params -> validation -> here
-
     def at(work):
         return 2e-7 * work ** 2 + max(Ns) * 6e-6 * work + len(Ns) * (3e-3 + 2e-5 * work)
     work = working_digits(dps)

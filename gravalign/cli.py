@@ -17,7 +17,9 @@ import sys
 
 import numpy as np
 
-from gravalign.params import EARTH_RADIUS, EARTH_RATE, Experiment
+from gravalign._params import Experiment
+from gravalign.kalman import FORMS
+from gravalign.units import EARTH_RADIUS, EARTH_RATE
 
 __all__ = ["main", "build_parser"]
 
@@ -50,7 +52,7 @@ def experiment_from_args(args, **extra) -> Experiment:
 
 
 def _model(args):
-    from gravalign.model import continuous_model
+    from gravalign._model import continuous_model
     m = continuous_model(experiment_from_args(args))
     return {"F": m.F, "H": m.H, "R": m.R, "Qc": m.Qc, "state_names": list(m.state_names),
             "meas_names": list(m.meas_names), "variant": m.variant.name, "dims": m.dims}
@@ -58,17 +60,17 @@ def _model(args):
 
 def _variants(args):
     experiment_from_args(args)                      # the common options are validated too
-    from gravalign.variants import VARIANTS
+    from gravalign._variants import VARIANTS
     return [{"name": v.name, "description": v.description} for v in VARIANTS.values()]
 
 
 def _observability(args):
     from gravalign.observability import observability
-    if args.aid or args.rotation:                   # aided / turned: the period Gramian (gravalign.gramian)
+    if args.aid or args.rotation:                   # aided / turned: the period Gramian (gravalign.observability)
         if args.tau is not None:
             raise ValueError("tau is the time scale of the constant model's Krylov operator; with --aid or "
                              "--rotation the period Gramian is used and tau does not apply: leave it out")
-        from gravalign.gramian import gramian_observability
+        from gravalign.observability import gramian_observability
         return gramian_observability(experiment_from_args(args), args.rotation, args.aid, dps=args.dps).as_dict()
     return observability(experiment_from_args(args), dps=args.dps, tau=args.tau, warn=False).as_dict()
 
@@ -100,10 +102,10 @@ def _conditioning(args):
 
 
 def _filter(args):
-    from gravalign.discretisation import discrete_model
+    from gravalign._discretisation import discrete_model
+    from gravalign._prior import Prior
     from gravalign.kalman import covariance_run
     from gravalign.validation import check_count, check_positive
-    from gravalign.prior import Prior
     hours = check_positive("hours", args.hours)
     every = check_count("every", args.every, minimum=0)
     exp = experiment_from_args(args, h=args.h)
@@ -112,12 +114,8 @@ def _filter(args):
     steps = int(round(nsteps)) if nsteps < 1e18 else 10 ** 18
     if steps < 1:
         raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
-    if not isinstance(args.form, str) or not args.form.startswith("mp"):
-        from gravalign.validation import check_choice
-        check_choice("form", args.form, ("conventional", "joseph", "sqrt"), also="or mpNN")
-    else:
-        from gravalign.kalman_arb import parse_mp_form
-        parse_mp_form(args.form)
+    from gravalign.kalman import parse_form
+    parse_form(args.form)
     from gravalign.budget import check_budget, estimate_run
     n = 18 if exp.dims == 3 else 14
     est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
@@ -146,7 +144,7 @@ def _filter(args):
 
 
 def _figures(args):
-    from gravalign.gallery import write_figures
+    from gravalign.figures import write_figures
     files = write_figures(args.out, hours=args.hours, N=args.N, exp=experiment_from_args(args),
                           progress=lambda s: print(s, file=sys.stderr, flush=True), extras=not args.no_extras)
     return {"files": files}
@@ -168,7 +166,7 @@ SUBCOMMANDS = {
     "filter": (_filter, "sigma of the Kalman filter of eq. (8) over time", [
         ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
         ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
-        ("--form", dict(default="sqrt", help="sqrt | joseph | conventional | mp50 | mpNN")),
+        ("--form", dict(default="sqrt", help="; ".join(f"{f.name}: {f.description}" for f in FORMS.values()))),
         ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
         ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
@@ -248,7 +246,7 @@ def _finite_or_null(o):
     """JSON-ready copy: arrays to lists, numpy scalars to Python, non-finite floats to None,
     -0.0 to 0.0."""
     if isinstance(o, np.ndarray):
-        from gravalign.precision import to_float
+        from gravalign._precision import to_float
         return _finite_or_null(to_float(o).tolist())
     if isinstance(o, (np.floating, float)):
         o = float(o)

@@ -11,11 +11,14 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.discretisation import discrete_model
-from gravalign.kalman import FilterRun, covariance_run, filter_data
-from gravalign.model import STATE_NAMES_3D
-from gravalign.params import Experiment, check_choice, check_positive
-from gravalign.prior import Prior
+from gravalign._discretisation import discrete_model
+from gravalign._frames import STATE_NAMES_3D, state_index
+from gravalign._model import continuous_model
+from gravalign._params import Experiment
+from gravalign._prior import Prior
+from gravalign.kalman import FilterRun, covariance_run, filter_data, simulate_linear
+from gravalign.simulation import GRAVITY_MODES, markov_sensor_errors, simulate
+from gravalign.validation import check_choice, check_positive
 
 __all__ = ["KalmanResult", "run_experiment", "SchulerStudy", "schuler_study", "TRUTHS"]
 
@@ -113,7 +116,6 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
     -------
     KalmanResult
     """
-    from gravalign.montecarlo import simulate_linear
     exp = Experiment.paper() if exp is None else exp
     if not isinstance(exp, Experiment):
         raise ValueError(f"exp must be a gravalign.Experiment, got {type(exp).__name__}")
@@ -122,7 +124,6 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
         raise ValueError(f"prior must be a gravalign.Prior (initial sigmas), got {type(prior).__name__}")
     hours = check_positive("hours", hours)
     truth = check_choice("truth", truth, TRUTHS)
-    from gravalign.simulation import GRAVITY_MODES
     gravity = check_choice("gravity", gravity, GRAVITY_MODES)
     dm = discrete_model(exp)
     steps = int(round(hours * 3600 / exp.h))
@@ -135,7 +136,6 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
         x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
         x, J = x[0], J[0]
     else:
-        from gravalign.simulation import markov_sensor_errors, simulate
         e3 = exp.replace(dims=3)
         x0 = np.sqrt(np.diag(prior.covariance(e3, STATE_NAMES_3D))) * np.random.default_rng(seed).standard_normal(18)
         sens = markov_sensor_errors(e3, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
@@ -207,8 +207,6 @@ def schuler_study(exp: Experiment, g_east: float = 1e-4, hours: float = 6.0) -> 
     """
     import scipy.linalg
 
-    from gravalign.model import continuous_model, state_index
-    from gravalign.simulation import simulate
     t = np.linspace(0, hours * 3600, 361)
     horizontal = {}
     for var, dims, lab in (("derived", 3, "eq. (5): G = const, no Schuler loop"),

@@ -1,6 +1,6 @@
 """Map a function over the points of a parameter grid, on worker processes.
 
-Used by :mod:`gravalign.explorer` (and its book explorers) to precompute a grid at build time:
+Used by :mod:`gravalign.explorers` (and its book explorers) to precompute a grid at build time:
 :func:`grid_map` calls ``fn(**point)`` for every point, in order, on a pool of :func:`workers`
 forked processes that each use one BLAS thread (:func:`one_blas_thread`), or serially.
 """

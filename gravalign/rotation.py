@@ -2,9 +2,9 @@
 
 Gyro errors v and accelerometer errors f are fixed in the instrument axes; with the IMU turned
 by a rotation M (instrument axes -> ox) they enter eq. (3) as M v, M f
-(:func:`gravalign.model.continuous_model`, ``orientation=``).  A schedule makes the model
+(:func:`gravalign.continuous_model`, ``orientation=``).  A schedule makes the model
 piecewise constant: it is discretised per orientation and run as a
-:class:`~gravalign.discretisation.ModelSchedule`, each orientation for ``dwell / h`` steps.
+:class:`~gravalign.ModelSchedule`, each orientation for ``dwell / h`` steps.
 
 Schedules (Rz, Rx: turns by the angle about ox3 up and ox1 east):
 
@@ -25,7 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.params import check_choice, check_positive, check_range
+from gravalign._discretisation import ModelSchedule, discrete_model
+from gravalign.validation import check_choice, check_positive, check_range
 
 __all__ = ["ROTATION_KINDS", "ROTATION_GRAMMAR", "RotationSchedule", "parse_rotation", "orientations",
            "model_schedule"]
@@ -186,14 +187,13 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     precision : Precision or int, optional
         Working precision.
     **options
-        Passed to :func:`~gravalign.model.continuous_model` (``variant``, ``dims``).
+        Passed to :func:`~gravalign.continuous_model` (``variant``, ``dims``).
 
     Returns
     -------
     DiscreteModel or ModelSchedule
         One discretisation per orientation, each applied for ``dwell / h`` steps.
     """
-    from gravalign.discretisation import ModelSchedule, discrete_model
     rot = parse_rotation(rotation)
     if rot.kind == "none":
         return discrete_model(exp, precision, aids=aids, **options)

@@ -2,27 +2,20 @@
 and the allowed range in its ``ValueError``.
 
 Also the bounds themselves: :data:`RANGES` (every physical parameter of
-:mod:`gravalign.params`), :data:`DPS_MAX` (digits of the high-precision computations) and
-what one run may ask of this machine (:data:`~gravalign.budget.TIME_LIMIT_SECONDS`,
-:func:`~gravalign.budget.check_budget`, re-exported here).
+:class:`~gravalign.Experiment`) and :data:`DPS_MAX` (digits of the high-precision computations).
+What one run may ask of this machine is :mod:`gravalign.budget`'s.
 """
 from __future__ import annotations
 
 import math
 import numbers
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from gravalign.budget import MEMORY_LIMIT_BYTES, TIME_LIMIT_SECONDS, check_budget  # noqa: F401 (re-exported)
-
-if TYPE_CHECKING:
-    from gravalign.params import Experiment
-
 __all__ = [
     "check_finite", "check_positive", "check_nonnegative", "check_range", "check_digits", "check_count",
-    "check_choice", "check_budget", "check_experiment", "check_seed",
-    "RANGES", "DPS_MAX", "MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS",
+    "check_choice", "check_seed",
+    "RANGES", "DPS_MAX",
 ]
 
 
@@ -236,25 +229,6 @@ def check_choice(name: str, x, choices, also: str = ""):
         raise ValueError(f"{name} must be one of {', '.join(map(repr, choices))}{extra}, got {x!r}")
     return x
 
-
-def check_experiment(exp, name: str = "exp") -> "Experiment":
-    """``exp`` if it is an :class:`~gravalign.params.Experiment`, else a ``ValueError`` naming ``name``.
-
-    Parameters
-    ----------
-    exp : Experiment
-    name : str
-        Parameter name, quoted by the error message.
-
-    Returns
-    -------
-    Experiment
-    """
-    from gravalign.params import Experiment     # late import: params imports this module
-
-    if not isinstance(exp, Experiment):
-        raise ValueError(f"{name} must be an Experiment (e.g. Experiment.paper()), got {type(exp).__name__}")
-    return exp
 
 
 def check_seed(seed, name: str = "seed") -> int:

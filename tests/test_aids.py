@@ -9,12 +9,11 @@ import numpy as np
 import pytest
 
 import gravalign as ga
-from gravalign.aids import ARCSEC, AID_GRAMMAR, Aid, aided_prior, check_aids, parse_aid
-from gravalign.gramian import exact_aided_rank, gramian_observability
-from gravalign.model import continuous_model
-from gravalign.precision import pythagorean_latitude
-from gravalign.realins import CONFIGS, run_config
-from gravalign.realins_design import pair_study
+from gravalign import continuous_model, pythagorean_latitude
+from gravalign.aids import AID_GRAMMAR, Aid, aided_prior, check_aids, parse_aid
+from gravalign.observability import exact_aided_rank, gramian_observability
+from gravalign.realins import CONFIGS, pair_study, run_config
+from gravalign.units import ARCSEC
 
 EXP = ga.Experiment.paper()
 
@@ -71,8 +70,8 @@ def test_options_ride_to_50_digits():
     m = continuous_model(EXP, aids=["attitude:1arcsec:bias=5arcsec"])
     m50 = m.at_precision(50)
     assert m50.state_names == m.state_names and m50.options == m.options
-    assert np.max(np.abs(ga.precision.to_float(m50.H) - m.H)) == 0
-    assert np.allclose(ga.precision.to_float(m50.R), m.R, rtol=1e-15, atol=0)
+    assert np.max(np.abs(ga.to_float(m50.H) - m.H)) == 0
+    assert np.allclose(ga.to_float(m50.R), m.R, rtol=1e-15, atol=0)
 
 
 def test_aided_prior():
@@ -179,6 +178,6 @@ def test_mp_forms_run_with_an_attitude_reference(digits):
     exp = ga.Experiment.paper()
     dm = ga.discrete_model(exp, aids=["attitude:1arcsec"])
     P0 = aided_prior(exp, dm.state_names, None, ["attitude:1arcsec"])
-    a = ga.covariance_run(dm, P0, 180, form="sqrt")
-    b = ga.covariance_run(dm, P0, 180, form=f"mp{digits}")
+    a = ga.kalman.covariance_run(dm, P0, 180, form="sqrt")
+    b = ga.kalman.covariance_run(dm, P0, 180, form=f"mp{digits}")
     assert np.max(np.abs(a.sigma - b.sigma) / b.sigma) < 1e-9

@@ -9,7 +9,8 @@ import pathlib
 
 import pytest
 
-from gravalign.lessons.toc import is_notebook, toc_files as _toc_files
+from gravalign.lessons.toc import is_notebook
+from gravalign.lessons.toc import toc_files as _toc_files
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 HTML = ROOT / "_build" / "html"

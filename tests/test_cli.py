@@ -161,7 +161,7 @@ def test_figures_refuses_before_computing_anything(capsys, tmp_path):
 
 
 def test_figures_passes_the_common_options_to_the_experiment(capsys, monkeypatch, tmp_path):
-    import gravalign.gallery as gallery
+    import gravalign.figures as gallery
     seen = {}
 
     def fake(out, hours, N, exp, progress, extras):

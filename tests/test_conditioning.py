@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 import gravalign as ga
-from gravalign.naive import direct_svd_lg_mu
 from gravalign.conditioning import condition_curve, float64_condition, mu_enclosure, parse_N
+from gravalign.naive import direct_svd_lg_mu
 
 
 @pytest.mark.parametrize("N", [3, 12])
@@ -90,7 +90,7 @@ def test_precision_loss_at_large_N_is_cured_not_silent():
 
 
 def test_precision_loss_refused_with_the_reachable_N_when_the_cure_is_too_long(monkeypatch):
-    import gravalign.conditioning as cond
+    import gravalign.conditioning._curve as cond
     monkeypatch.setattr(cond, "TIME_LIMIT_SECONDS", 1e-9)
     with pytest.raises(ValueError) as ei:
         condition_curve(ga.Experiment.paper(), N=[1000, 6000], dps=20)
@@ -107,8 +107,8 @@ def test_precision_loss_refused_with_the_reachable_N_when_the_cure_is_too_long(m
 def test_float64_condition_is_infinite_for_rank_deficient_operators():
     """N = 0, 1: 6 and 12 rows for 18 unknowns (rank <= 12).  'derived': the exact rational
     rank of its Krylov matrix is 16 < 18 (sympy), so every stack H Phi^k is rank-deficient."""
+    from gravalign import pythagorean_latitude
     from gravalign.observability import exact_rank
-    from gravalign.precision import pythagorean_latitude
     f = float64_condition(ga.Experiment.paper(), [0, 1])
     assert all(math.isinf(x) for x in f.svd + f.qr + f.normal)
     lat = pythagorean_latitude(4, 3)

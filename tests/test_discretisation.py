@@ -6,7 +6,7 @@ import scipy.integrate
 import scipy.linalg
 
 import gravalign as ga
-from gravalign.precision import to_float
+from gravalign import to_float
 
 
 def taylor_expm(A, dps):
@@ -92,7 +92,7 @@ def test_mp_discretisation_agrees_with_float64():
 @pytest.mark.parametrize("variant,h", [("paper", 20.0), ("derived-gradient", 100.0), ("derived-gradient", 3600.0)])
 def test_noise_factor_reproduces_the_high_precision_qd(variant, h):
     """L L^T of the quadrature factor equals Qd by Van Loan at 40 digits (Arb), scaled entries."""
-    from gravalign.precision import to_float
+    from gravalign import to_float
     dm = ga.discrete_model(ga.Experiment.paper(variant=variant, h=h))
     Q40 = to_float(dm.at_precision(40).Qd)
     d = np.sqrt(np.diag(Q40))
@@ -109,6 +109,6 @@ def test_sqrt_filter_matches_50_digits_with_an_imu_flip():
     exp = ga.Experiment.paper()
     sch = model_schedule(exp, "z180x180:30min", (), variant="derived-gradient")
     P0 = aided_prior(exp, sch.state_names, None, ())
-    ref = ga.covariance_run(sch, P0, 4320, form="mp50")
-    sq = ga.covariance_run(sch, P0, 4320, form="sqrt")
+    ref = ga.kalman.covariance_run(sch, P0, 4320, form="mp50")
+    sq = ga.kalman.covariance_run(sch, P0, 4320, form="sqrt")
     assert np.max(np.abs(sq.sigma - ref.sigma) / ref.sigma) < 1e-9

@@ -9,8 +9,8 @@ import pytest
 pytest.importorskip("plotly")
 
 import gravalign as ga
-from gravalign import explorer as E
-from gravalign import explorers as X
+from gravalign import explorers as E
+from gravalign.explorers import _book as X  # _KALMAN: the cache the test clears
 
 LATS = (30.0, 45.0)
 GRADES = ("paper", "tactical")
@@ -42,7 +42,7 @@ def test_sigma_trace_is_the_covariance_run(kalman):
     tr = ex.traces(**pt)
     exp = ga.Experiment.paper(latitude=30.0, **ga.SENSOR_GRADES["tactical"])
     dm = ga.discrete_model(exp)
-    run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 4320, form="sqrt")
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 4320, form="sqrt")
     assert [t.name for t in tr] == ["1", "2", "3"]
     for i, t in zip((1, 2, 3), tr):
         idx = np.rint(np.asarray(t.x, dtype=float) * 3600 / exp.h).astype(int)
@@ -57,7 +57,7 @@ def test_errors_trace_is_the_seeded_experiment(kalman):
     ex = kalman["errors"]
     tr = ex.traces(latitude=45.0, grade="paper", variant="paper", quantity="g")
     exp = ga.Experiment.paper(latitude=45.0, **ga.SENSOR_GRADES["paper"])
-    r = ga.run_experiment(exp, hours=24.0, seed=20)
+    r = ga.experiments.run_experiment(exp, hours=24.0, seed=20)
     names = list(r.state_names)
     assert len(tr) == 9                                # error, +sigma, -sigma for g1, g2, g3
     for i in (1, 2, 3):
@@ -173,7 +173,7 @@ def _square(n):
 
 def test_design_point_is_the_library_value():
     """One point of the design explorer against a direct square-root run of the realisable model."""
-    from gravalign.explorers_design import design_point
+    from gravalign.explorers import design_point
     from gravalign.realins import AidConfig, run_config
     d = design_point(45.0, "z180", 5.0)
     run = run_config(ga.Experiment.paper(), "derived-gradient",

@@ -19,7 +19,7 @@ def test_figures_cli_writes_png_and_pdf(tmp_path):
 
 def test_identical_runs_write_byte_identical_files(tmp_path):
     """No creation dates or software versions in the files (issue #10): two runs, same bytes."""
-    from gravalign.gallery import write_figures
+    from gravalign.figures import write_figures
     a = write_figures(tmp_path / "a", hours=0.2, N=5, extras=False, progress=lambda s: None)
     b = write_figures(tmp_path / "b", hours=0.2, N=5, extras=False, progress=lambda s: None)
     assert len(a) == len(b) == 14
@@ -31,7 +31,7 @@ def test_identical_runs_write_byte_identical_files(tmp_path):
 def test_write_figures_validates_everything_before_writing(tmp_path):
     import pytest
 
-    from gravalign.gallery import write_figures
+    from gravalign.figures import write_figures
     target = tmp_path / "never"
     for kw, needle in ((dict(hours=1e9), "estimated"), (dict(hours=float("nan")), "hours must be finite"),
                        (dict(N=1), "N must lie in [2, 100000]"), (dict(N=2.5), "N must be an integer"),

@@ -8,7 +8,7 @@ import pytest
 import scipy.stats
 
 import gravalign as ga
-from gravalign import montecarlo
+from gravalign import kalman as montecarlo
 
 
 def setup(variant="paper", **kw):
@@ -20,22 +20,22 @@ def setup(variant="paper", **kw):
 @pytest.mark.parametrize("variant", ["paper", "derived"])
 def test_sqrt_form_agrees_with_50_digit_reference(variant):
     e, dm, P0 = setup(variant)
-    ref = ga.covariance_run(dm, P0, 300, form="mp50")
-    r = ga.covariance_run(dm, P0, 300, form="sqrt")
+    ref = ga.kalman.covariance_run(dm, P0, 300, form="mp50")
+    r = ga.kalman.covariance_run(dm, P0, 300, form="sqrt")
     assert np.max(np.abs(r.sigma - ref.sigma) / ref.sigma) < 1e-6
 
 
 def test_joseph_agrees_with_reference_on_short_horizon_paper():
     e, dm, P0 = setup("paper")
-    ref = ga.covariance_run(dm, P0, 100, form="mp50")
-    r = ga.covariance_run(dm, P0, 100, form="joseph")
+    ref = ga.kalman.covariance_run(dm, P0, 100, form="mp50")
+    r = ga.kalman.covariance_run(dm, P0, 100, form="joseph")
     assert np.max(np.abs(r.sigma - ref.sigma) / ref.sigma) < 1e-5
 
 
 def test_mp_reference_is_converged_in_digits():
     e, dm, P0 = setup("derived")
-    a = ga.covariance_run(dm, P0, 200, form="mp50")
-    b = ga.covariance_run(dm, P0, 200, form="mp80")
+    a = ga.kalman.covariance_run(dm, P0, 200, form="mp50")
+    b = ga.kalman.covariance_run(dm, P0, 200, form="mp80")
     assert np.max(np.abs(a.sigma - b.sigma) / b.sigma) < 1e-25
 
 
@@ -44,9 +44,9 @@ def test_against_filterpy():
     from filterpy.kalman import KalmanFilter
     e, dm, P0 = setup("paper", latitude=30.0)
     steps = 60
-    run = ga.covariance_run(dm, P0, steps, form="joseph", keep=True)
+    run = ga.kalman.covariance_run(dm, P0, steps, form="joseph", keep=True)
     x, J = montecarlo.simulate_linear(dm, P0, steps, runs=1, seed=3)
-    xh = ga.filter_data(dm, run, J[0])
+    xh = ga.kalman.filter_data(dm, run, J[0])
     kf = KalmanFilter(dim_x=dm.n, dim_z=6)
     kf.F, kf.Q, kf.H, kf.R = dm.Phi, dm.Qd, dm.H, dm.R
     kf.x = np.zeros(dm.n)
@@ -64,20 +64,20 @@ def test_against_filterpy():
 
 def test_scalar_case_against_closed_form_riccati():
     """A constant observed directly: P_k = 1 / (1/P0 + k/r) exactly (information adds)."""
-    from gravalign.discretisation import DiscreteModel
+    from gravalign import DiscreteModel
     m = ga.continuous_model(ga.Experiment.paper())
     P0, r, K = 4.0, 0.25, 50
     dm = DiscreteModel(Phi=np.eye(1), Qd=np.zeros((1, 1)), H=np.eye(1), R=np.array([[r]]),
                        E=np.eye(1), h=1.0, model=m)
     for form in ("conventional", "joseph", "sqrt"):
-        run = ga.covariance_run(dm, np.array([[P0]]), K, form=form)
+        run = ga.kalman.covariance_run(dm, np.array([[P0]]), K, form=form)
         k = np.arange(K + 1)
         np.testing.assert_allclose(run.sigma[:, 0] ** 2, 1 / (1 / P0 + k / r), rtol=1e-12)
 
 
 def test_monte_carlo_consistency_nees_nis():
     e, dm, P0 = setup("paper")
-    mc = ga.monte_carlo(dm, P0, steps=180, runs=500, seed=11)
+    mc = ga.kalman.monte_carlo(dm, P0, steps=180, runs=500, seed=11)
     runs = 500
     # average NEES / NIS over runs: chi2(runs*dof)/runs, two-sided 95 % bounds at sampled times
     for key, dof in (("nees", mc.nees_dof), ("nis", mc.nis_dof)):
@@ -93,31 +93,31 @@ def test_monte_carlo_consistency_nees_nis():
 
 def test_filter_accepts_and_rejects_residuals():
     e, dm, P0 = setup("paper")
-    run = ga.covariance_run(dm, P0, 5, keep=True)
+    run = ga.kalman.covariance_run(dm, P0, 5, keep=True)
     J = np.zeros((6, 6))
-    ga.filter_data(dm, run, J)
+    ga.kalman.filter_data(dm, run, J)
     J[2, 1] = np.nan
     with pytest.raises(ValueError, match="finite"):
-        ga.filter_data(dm, run, J)
+        ga.kalman.filter_data(dm, run, J)
     with pytest.raises(ValueError, match="shape"):
-        ga.filter_data(dm, run, np.zeros((6, 5)))
+        ga.kalman.filter_data(dm, run, np.zeros((6, 5)))
 
 
 def test_bad_prior_rejected():
     e, dm, P0 = setup("paper")
     with pytest.raises(ValueError, match="P0 must have shape"):
-        ga.covariance_run(dm, np.eye(3), 5)
+        ga.kalman.covariance_run(dm, np.eye(3), 5)
     bad = P0.copy(); bad[0, 0] = -1
     with pytest.raises(ValueError, match="positive semidefinite"):
-        ga.covariance_run(dm, bad, 5)
+        ga.kalman.covariance_run(dm, bad, 5)
     with pytest.raises(ValueError, match="form must be"):
-        ga.covariance_run(dm, P0, 5, form="magic")
+        ga.kalman.covariance_run(dm, P0, 5, form="magic")
 
 
 def test_conventional_form_breaks_down_loudly():
     e, dm, P0 = setup("derived")
-    with pytest.raises(ga.FilterBreakdown, match="not positive definite"):
-        ga.covariance_run(dm, P0, 200, form="conventional")
+    with pytest.raises(ga.kalman.FilterBreakdown, match="not positive definite"):
+        ga.kalman.covariance_run(dm, P0, 200, form="conventional")
 
 
 def test_cli_filter_json():

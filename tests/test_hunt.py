@@ -32,14 +32,14 @@ def test_api_type_and_range_refusals():
     with pytest.raises(ValueError, match="schedule counts must be integers in"):
         ga.ModelSchedule((dm, dm), (10 ** 30, 1))
     with pytest.raises(ValueError, match="exp must be a gravalign.Experiment"):
-        ga.run_experiment(exp="paper", hours=0.1)
+        ga.experiments.run_experiment(exp="paper", hours=0.1)
     with pytest.raises(ValueError, match="gravity must be one of"):
-        ga.run_experiment(hours=0.1, gravity="x")
+        ga.experiments.run_experiment(hours=0.1, gravity="x")
     P0 = ga.Prior().covariance(ga.Experiment.paper(), dm.state_names)
     with pytest.raises(ValueError, match="P0 must be real"):
-        ga.covariance_run(dm, P0.astype(complex), 3)
+        ga.kalman.covariance_run(dm, P0.astype(complex), 3)
     with pytest.raises(ValueError, match="P0 entries must lie in"):
-        ga.covariance_run(dm, np.eye(18) * 1e300, 3)
+        ga.kalman.covariance_run(dm, np.eye(18) * 1e300, 3)
 
 
 def test_a_very_short_step_is_explained_not_blamed_on_a_deterministic_model():

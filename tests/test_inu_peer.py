@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("inu")
 
-from gravalign.peer import PEER_CASES, inu_comparison, matched_experiment  # noqa: E402
+from gravalign.realins import PEER_CASES, inu_comparison, matched_experiment
 
 
 @pytest.fixture(scope="module")

@@ -5,8 +5,7 @@ import numpy as np
 import pytest
 
 import gravalign as ga
-from gravalign.model import fixed_base_vectors
-from gravalign.precision import to_float
+from gravalign import fixed_base_vectors, to_float
 
 LAT = 37.5
 U = 7.292115e-5

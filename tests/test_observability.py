@@ -6,9 +6,8 @@ import pytest
 import scipy.linalg
 
 import gravalign as ga
-from gravalign.model import fixed_base_vectors, skew
+from gravalign import fixed_base_vectors, pythagorean_latitude, skew
 from gravalign.observability import PoleWarning, exact_rank, observability
-from gravalign.precision import pythagorean_latitude
 
 
 def quiet(exp, **kw):
@@ -112,7 +111,9 @@ def test_consistency_identity_Hp_equals_HqF_minus_Omega_Hq():
 
 
 def test_cli_observability_json():
-    import json, subprocess, sys
+    import json
+    import subprocess
+    import sys
     out = subprocess.run([sys.executable, "-m", "gravalign", "observability", "--latitude", "90",
                           "--variant", "paper", "--dims", "3", "--json"], capture_output=True, text=True, check=True)
     d = json.loads(out.stdout)
@@ -124,7 +125,8 @@ def test_cli_observability_json():
 def test_paper_claim_proved_symbolically():
     """A maximal minor of the printed 3D model equals K cos^8(phi): rank 18 wherever cos != 0."""
     import sympy as sp
-    from gravalign.observability_exact import _exact_krylov, latitude_minor
+
+    from gravalign.observability import _exact_krylov, latitude_minor
     e = ga.Experiment.paper()
     r = latitude_minor(e)
     assert r["rank"] == 18 and r["zeros_deg"] == [-90.0, 90.0]
@@ -178,7 +180,7 @@ def test_unresolvable_time_scales_get_more_digits_or_are_refused(monkeypatch):
     15 instead of 16) -- the cross-check with the block-balanced operator catches it, the
     computation is repeated with more digits and gives the exact rational rank; with the retry
     disabled it is refused instead of a wrong rank."""
-    import gravalign.observability as obs
+    import gravalign.observability._krylov as obs
     e = ga.Experiment.paper(earth_rate=1e-7, lam_v=1.0, variant="derived", latitude=pythagorean_latitude(4, 3))
     r = observability(e, dps=30, warn=False)
     assert r.rank == exact_rank(e).rank == 16 and r.dps == 60

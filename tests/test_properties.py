@@ -19,7 +19,7 @@ import gravalign as ga
 from gravalign.cli import main
 from gravalign.conditioning import N_MAX, parse_N
 from gravalign.observability import observability, tau_range
-from gravalign.params import RANGES, check_count, check_digits, check_finite
+from gravalign.validation import RANGES, check_count, check_digits, check_finite
 
 SETTINGS = dict(derandomize=True, deadline=None, database=None,
                 suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture])
@@ -166,7 +166,7 @@ def test_covariance_run_sigma_nonnegative_or_refused(steps, form, every):
     e = ga.Experiment.paper()
     dm = ga.discrete_model(e)
     try:
-        run = ga.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), steps if every != 0 else every,
+        run = ga.kalman.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), steps if every != 0 else every,
                                 form=form)
     except ValueError as exc:
         assert str(exc).startswith("steps must")
@@ -315,6 +315,6 @@ def test_cli_subprocess_refusal_has_no_traceback():
 
 @pytest.mark.parametrize("x", [math.nan, math.inf, -math.inf])
 def test_unit_helpers_never_return_nan(x):
-    for f in (ga.mgal, ga.deg_per_hour, ga.micro_g):
+    for f in (ga.units.mgal, ga.units.deg_per_hour, ga.units.micro_g):
         with pytest.raises(ValueError, match="must be finite"):
             f(x)

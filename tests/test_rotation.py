@@ -6,9 +6,8 @@ import scipy.linalg
 import scipy.stats
 
 import gravalign as ga
+from gravalign import ModelSchedule, check_orientation, continuous_model, discrete_model
 from gravalign.aids import aided_prior
-from gravalign.discretisation import ModelSchedule, discrete_model
-from gravalign.model import check_orientation, continuous_model
 from gravalign.realins import CONFIGS, AidConfig, aided_truth, run_config
 from gravalign.rotation import ROTATION_GRAMMAR, RotationSchedule, model_schedule, orientations, parse_rotation
 from gravalign.simulation import simulate
@@ -63,13 +62,13 @@ def test_rotated_model_is_a_change_of_sensor_axes():
 def test_one_orientation_schedule_equals_constant_filter():
     dm = discrete_model(EXP, variant="derived-gradient", aids=("attitude:1arcsec",))
     P0 = aided_prior(EXP, dm.state_names, aids=("attitude:1arcsec",))
-    a = ga.covariance_run(dm, P0, 1080, keep=True)
+    a = ga.kalman.covariance_run(dm, P0, 1080, keep=True)
     same = discrete_model(EXP, variant="derived-gradient", aids=("attitude:1arcsec",), orientation=np.eye(3))
     for sch in (ModelSchedule((same,), (90,)), ModelSchedule((same, same), (90, 90))):
-        b = ga.covariance_run(sch, P0, 1080, keep=True)
+        b = ga.kalman.covariance_run(sch, P0, 1080, keep=True)
         assert np.max(np.abs(a.sigma - b.sigma) / a.sigma) < 1e-12
         J = np.random.default_rng(3).standard_normal((1081, dm.H.shape[0]))
-        xa, xb = ga.filter_data(dm, a, J), ga.filter_data(sch, b, J)
+        xa, xb = ga.kalman.filter_data(dm, a, J), ga.kalman.filter_data(sch, b, J)
         assert np.max(np.abs(xa - xb)) <= 1e-12 * np.max(np.abs(xa))
     # and the none-kind schedule is literally the constant model
     assert model_schedule(EXP, None).Phi.shape == (18, 18)
@@ -80,7 +79,7 @@ def test_sqrt_with_aids_and_rotation_matches_50_digits_over_24h():
     square-root form against the Arb reference rebuilt from the model definition at 50 digits."""
     cfg = AidConfig("", "z180:30min", ("attitude:1arcsec:bias=5arcsec",))
     m, P0, a = run_config(EXP, "derived-gradient", cfg)
-    b = ga.covariance_run(m, P0, len(a.t) - 1, form="mp50")
+    b = ga.kalman.covariance_run(m, P0, len(a.t) - 1, form="mp50")
     assert np.max(np.abs(a.sigma - b.sigma) / b.sigma) < 1e-6
 
 
@@ -88,10 +87,10 @@ def test_flip_keeps_float64_digits_although_the_information_gain_is_huge():
     """With the flip, sigma(g3) falls from 1e-3 to ~6e-9 m/s^2 (a variance ratio > 1e9), yet the
     float64 square-root form stays within 1e-9 of the 50-digit reference over 6 h in every state:
     the 4e-5 that an eigendecomposition of Qd used to cost is gone with the quadrature factor
-    (:func:`gravalign.discretisation.noise_factor`), so the loss was not intrinsic."""
+    (:func:`gravalign.noise_factor`), so the loss was not intrinsic."""
     cfg = AidConfig("", "z180x180:30min", ("attitude:1arcsec",))
     m, P0, a = run_config(EXP, "derived-gradient", cfg, hours=6.0)
-    b = ga.covariance_run(m, P0, len(a.t) - 1, form="mp50")
+    b = ga.kalman.covariance_run(m, P0, len(a.t) - 1, form="mp50")
     g3 = m.state_names.index("g3")
     assert P0[g3, g3] / b.sigma[-1, g3] ** 2 > 1e9
     assert np.max(np.abs(a.sigma - b.sigma) / b.sigma) < 1e-9
@@ -102,7 +101,7 @@ def test_nees_nis_inside_95_bands(cfg):
     m = model_schedule(EXP, cfg.rotation, cfg.aids, variant="derived-gradient")
     P0 = aided_prior(EXP, m.state_names, aids=cfg.aids)
     runs = 200
-    mc = ga.monte_carlo(m, P0, 540, runs=runs, seed=11)
+    mc = ga.kalman.monte_carlo(m, P0, 540, runs=runs, seed=11)
     for key, dof in (("nees", mc.nees_dof), ("nis", mc.nis_dof)):
         # consecutive steps share the same realisations, so a pointwise band is crossed in long
         # correlated excursions; the runs, though, are independent: each run's time-averaged

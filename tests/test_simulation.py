@@ -6,8 +6,14 @@ import pytest
 import scipy.linalg
 
 import gravalign as ga
-from gravalign.simulation import VARIANT_OF_GRAVITY, markov_sensor_errors, simulate
-from gravalign.verification import REFERENCE_ERRORS, convergence_study, flow_jacobian
+from gravalign.simulation import (
+    REFERENCE_ERRORS,
+    VARIANT_OF_GRAVITY,
+    convergence_study,
+    flow_jacobian,
+    markov_sensor_errors,
+    simulate,
+)
 
 EXP = ga.Experiment.paper()
 
@@ -63,7 +69,7 @@ def test_gnss_noise_enters_as_derived():
     """J^p noise = -Omega eps^q, i.e. w x n for q_gnss = q + n."""
     r = simulate(EXP, 200.0, h=20.0, seed=5)
     n = -(r.J - r.J_clean)[:, :3]                  # = +n
-    w = ga.model.fixed_base_vectors(EXP)[0]
+    w = ga.fixed_base_vectors(EXP)[0]
     np.testing.assert_allclose(-(r.J - r.J_clean)[:, 3:], np.cross(w, n), rtol=1e-12, atol=1e-20)
     assert np.std(n) == pytest.approx(0.1, rel=0.3)
 
@@ -78,8 +84,8 @@ def test_filter_accepts_simulator_output_unchanged():
     x0 = np.sqrt(np.diag(P0)) * rng.standard_normal(18)
     sens = markov_sensor_errors(exp, steps * exp.h, 5.0, seed=3, v0=x0[12:15], f0=x0[15:18])
     sim = simulate(exp, steps * exp.h, dq0=x0[:3], dp0=x0[3:6], beta0=x0[6:9], g=x0[9:12], sensors=sens, seed=4)
-    run = ga.covariance_run(dm, P0, steps, keep=True)
-    xh = ga.filter_data(dm, run, sim.residuals(3))
+    run = ga.kalman.covariance_run(dm, P0, steps, keep=True)
+    xh = ga.kalman.filter_data(dm, run, sim.residuals(3))
     z = (xh[-1] - sim.x[-1]) / run.sigma[-1]
     names = dm.state_names
     for nm in ("g2", "g3", "dq3", "dp1", "beta2"):

@@ -19,7 +19,7 @@ def test_executors_agree_with_serial_and_with_a_direct_run():
     assert np.array_equal(a, b) and np.array_equal(a, c)
     e = ga.Experiment.paper(latitude=30.0)
     dm = ga.discrete_model(e)
-    run = ga.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), 360)
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), 360)
     assert np.allclose(a[1], run.sigma[-1][[dm.state_names.index(n) for n in names]], rtol=1e-12)
 
 

@@ -66,9 +66,9 @@ def test_discretise_rejects_bad_step():
 
 
 def test_unit_helpers():
-    assert ga.deg_per_hour(0.001) == pytest.approx(4.8481368e-9, rel=1e-7)
-    assert ga.mgal(100) == pytest.approx(1e-3)
-    assert ga.micro_g(1) == pytest.approx(9.80665e-6)
+    assert ga.units.deg_per_hour(0.001) == pytest.approx(4.8481368e-9, rel=1e-7)
+    assert ga.units.mgal(100) == pytest.approx(1e-3)
+    assert ga.units.micro_g(1) == pytest.approx(9.80665e-6)
 
 
 def test_pole_is_a_legitimate_input():
@@ -106,7 +106,7 @@ def test_numbers_of_any_real_type_are_accepted_and_stored_as_python_types():
     assert ga.Precision(np.int64(30)).dps == 30 and type(ga.Precision(np.int64(30)).dps) is int
 
 
-@pytest.mark.parametrize("f", [ga.mgal, ga.deg_per_hour, ga.micro_g])
+@pytest.mark.parametrize("f", [ga.units.mgal, ga.units.deg_per_hour, ga.units.micro_g])
 @pytest.mark.parametrize("x", [math.nan, math.inf, "1", True, None])
 def test_unit_helpers_refuse_non_finite_and_non_numbers(f, x):
     with pytest.raises(ValueError, match="must be (finite|a real number)"):
@@ -116,8 +116,8 @@ def test_unit_helpers_refuse_non_finite_and_non_numbers(f, x):
 def test_dps_maximum_is_reachable_and_named():
     """The advertised maximum works (no 'got 20020', the internal doubled value), one above is
     refused with the user's own number."""
-    from gravalign.params import DPS_MAX
     from gravalign.conditioning import condition_curve
+    from gravalign.validation import DPS_MAX
     with pytest.raises(ValueError) as ei:
         condition_curve(ga.Experiment.paper(), N=[5], dps=DPS_MAX + 1)
     assert f"dps must lie in [16, {DPS_MAX}] decimal digits, got {DPS_MAX + 1}" in str(ei.value)
@@ -169,9 +169,9 @@ def test_deterministic_model_every_form_agrees_then_refuses_at_the_singular_cycl
     ref, rc = _exact_joseph(dm, P0, 4, 200)
     assert len(ref) == 3 and 1e-8 < float(rc[2]) < 1e-7 and float(rc[3]) < 1e-150
     for form in ("sqrt", "joseph", "mp50", "mp60", "mp200"):
-        with pytest.raises(ga.FilterBreakdown, match="at cycle 4 "):
-            ga.covariance_run(dm, P0, 9, form=form)
-        run = ga.covariance_run(dm, P0, 9, form=form, on_failure="stop")
+        with pytest.raises(ga.kalman.FilterBreakdown, match="at cycle 4 "):
+            ga.kalman.covariance_run(dm, P0, 9, form=form)
+        run = ga.kalman.covariance_run(dm, P0, 9, form=form, on_failure="stop")
         assert run.failed_at == 4 and np.all(np.isnan(run.sigma[4:]))
         tol = 1e-6 if form in ("sqrt", "joseph") else 1e-12
         # float64 Joseph loses digits at cycle 3 (P nearly singular, S 1/cond 8.5e-8): up to 37 %
@@ -179,8 +179,8 @@ def test_deterministic_model_every_form_agrees_then_refuses_at_the_singular_cycl
         upto = 3 if form == "joseph" else 4
         np.testing.assert_allclose(run.sigma[1:upto], np.array(ref)[:upto - 1], rtol=tol, atol=1e-12)
     # the conventional form is already inaccurate at cycle 3 (its known weakness) and stops at 5
-    with pytest.raises(ga.FilterBreakdown, match="at cycle [45] "):
-        ga.covariance_run(dm, P0, 9, form="conventional")
+    with pytest.raises(ga.kalman.FilterBreakdown, match="at cycle [45] "):
+        ga.kalman.covariance_run(dm, P0, 9, form="conventional")
 
 
 def test_sqrt_form_gains_with_rank_deficient_prior_and_no_process_noise():
@@ -189,8 +189,8 @@ def test_sqrt_form_gains_with_rank_deficient_prior_and_no_process_noise():
     e = ga.Experiment.paper(lam_v=0, lam_f=0)
     dm = ga.discrete_model(e)
     import numpy as np
-    with pytest.raises(ga.FilterBreakdown, match="at cycle 1 "):
-        ga.covariance_run(dm, np.zeros((18, 18)), 5, keep=True)
+    with pytest.raises(ga.kalman.FilterBreakdown, match="at cycle 1 "):
+        ga.kalman.covariance_run(dm, np.zeros((18, 18)), 5, keep=True)
 
 
 @pytest.mark.parametrize("kw,needle", [(dict(steps=2.7), "steps must be an integer"),
@@ -209,7 +209,7 @@ def test_covariance_run_refuses_bad_arguments(kw, needle):
     args = dict(steps=5)
     args.update(kw)
     with pytest.raises(ValueError) as ei:
-        ga.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), **args)
+        ga.kalman.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), **args)
     assert needle in str(ei.value)
 
 
@@ -222,7 +222,7 @@ def test_monte_carlo_refuses_bad_arguments(kw, needle):
     args = dict(steps=50, runs=2)
     args.update(kw)
     with pytest.raises(ValueError) as ei:
-        ga.monte_carlo(dm, ga.Prior().covariance(e, dm.state_names), **args)
+        ga.kalman.monte_carlo(dm, ga.Prior().covariance(e, dm.state_names), **args)
     assert needle in str(ei.value)
 
 
@@ -246,4 +246,4 @@ def test_rotation_dwell_and_prior_type_are_refused_by_name():
     with pytest.raises(ValueError, match="rotation dwell must lie in"):
         parse_rotation("z180:1e300h")
     with pytest.raises(ValueError, match="prior must be a gravalign.Prior"):
-        ga.run_experiment(prior=1)
+        ga.experiments.run_experiment(prior=1)

@@ -9,7 +9,7 @@ import matplotlib
 matplotlib.use("Agg")
 
 import gravalign as ga
-from gravalign import widgets
+from gravalign import explorers as widgets
 
 
 def _lines(fig):
@@ -21,14 +21,14 @@ def test_grades_come_from_the_one_list():
 
 
 def test_sigma_explorer_redraws_the_run_for_the_new_value():
-    ex = widgets.sigma_explorer()
+    ex = widgets.live_sigma_explorer()
     first = ex.figure
     fig = ex.set(latitude=30.0, hours=2.0, grade="tactical")
     assert fig is not first
     # the same run computed here directly: sigma(g_i) of the square-root filter at phi = 30 deg
     exp = ga.Experiment.paper(latitude=30.0, **ga.SENSOR_GRADES["tactical"])
     dm = ga.discrete_model(exp)
-    run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 360, form="sqrt")
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 360, form="sqrt")
     lines = _lines(fig)
     assert len(lines) == 3
     for i, ln in zip((1, 2, 3), lines):
@@ -39,14 +39,14 @@ def test_sigma_explorer_redraws_the_run_for_the_new_value():
 
 
 def test_sigma_explorer_set_to_same_value_keeps_the_figure():
-    ex = widgets.sigma_explorer()
+    ex = widgets.live_sigma_explorer()
     fig = ex.set(latitude=45.0)
     assert fig is ex.figure
 
 
 def test_conditioning_explorer_redraws_for_a_new_step():
     from gravalign.conditioning import float64_condition
-    ex = widgets.conditioning_explorer()
+    ex = widgets.live_conditioning_explorer()
     fig = ex.set(h=200.0)
     ref = float64_condition(ga.Experiment.paper(), widgets.CONDITIONING_N, h=200.0)
     svd = ref["svd"] if isinstance(ref, dict) else ref.svd
@@ -60,7 +60,7 @@ def test_conditioning_explorer_redraws_for_a_new_step():
 
 
 def test_unknown_control_is_an_error():
-    ex = widgets.conditioning_explorer()
+    ex = widgets.live_conditioning_explorer()
     with pytest.raises(KeyError, match="controls are"):
         ex.set(sigma=1.0)
 
@@ -69,7 +69,7 @@ def test_static_book_shows_a_note_not_widgets(monkeypatch):
     from IPython.core.interactiveshell import InteractiveShell
     from IPython.utils.capture import capture_output
     InteractiveShell.instance()
-    ex = widgets.conditioning_explorer()
+    ex = widgets.live_conditioning_explorer()
     monkeypatch.setenv("GRAVALIGN_STATIC_BOOK", "1")
     with capture_output() as cap:
         ex._ipython_display_()

@@ -52,7 +52,7 @@ def _exp(p):
 def sigmas(p, traces):
     exp = _exp(p)
     dm = ga.discrete_model(exp)
-    run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), int(round(24 * 3600 / exp.h)),
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), int(round(24 * 3600 / exp.h)),
                             form="sqrt")
     out = []
     if [t["name"] for t in traces] != ["1", "2", "3"]:
@@ -66,7 +66,7 @@ def sigmas(p, traces):
 
 def errors(p, traces):
     exp = _exp(p)
-    r = ga.run_experiment(exp, hours=24.0, seed=20)
+    r = ga.experiments.run_experiment(exp, hours=24.0, seed=20)
     names = list(r.state_names)
     out = []
     if len(traces) != 9:

@@ -5,18 +5,17 @@ Run after the book build (``.ci/run`` does): every page of ``_build/html`` is se
 typeset math (every MyST math node holds a MathJax container, no raw TeX left), images
 that loaded, no live-widget output (it needs a kernel), no console errors, no failed
 requests, no attempt to reach the network, and the page's weight with everything it loads
-(<= 8 MB).  Every explorer of every page (:mod:`gravalign.explorer`) is driven as a reader
+(<= 8 MB).  Every explorer of every page (:mod:`gravalign.explorers`) is driven as a reader
 would: each slider step is clicked and each button pressed; after each move the figure must
 change and show the library's values for the new grid point (``references.py`` computes
 them by direct library calls).
 """
 import functools
 import http.server
-import pathlib
-import threading
-
 import json
+import pathlib
 import re
+import threading
 
 import numpy as np
 import pytest

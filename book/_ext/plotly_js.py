@@ -1,6 +1,6 @@
 """Sphinx extension: plotly.js for the book's explorers, from the installed plotly wheel.
 
-The explorers (:mod:`gravalign.explorer`) are HTML fragments without plotly.js.  This
+The explorers (:mod:`gravalign.explorers`) are HTML fragments without plotly.js.  This
 extension copies ``plotly/package_data/plotly.min.js`` (the wheel's own copy, no CDN) into the
 build's ``_static`` and loads it once, synchronously, in the head of every page that holds an
 explorer (4.8 MB: the other pages do without it), before the explorers' inline scripts run.

@@ -14,3 +14,6 @@ def __getattr__(name: str):
     if name in _MODULES:
         return _importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'gravalign.lessons' has no attribute {name!r}")
+
+
+__all__ = list(_MODULES)

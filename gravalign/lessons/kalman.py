@@ -5,19 +5,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.discretisation import discrete_model
+from gravalign._discretisation import discrete_model
+from gravalign._params import Experiment
+from gravalign._prior import Prior
 from gravalign.kalman import covariance_run
-from gravalign.params import Experiment
-from gravalign.prior import Prior
 from gravalign.lessons.table import Table
+from gravalign.units import ARCSEC, MGAL
 
-__all__ = ["ARCSEC", "sigma_table", "precision_study", "Consistency", "consistency", "z_table",
+__all__ = ["sigma_table", "precision_study", "Consistency", "consistency", "z_table",
            "SecondOrder", "second_order_vertical", "error_budget", "budget_table", "grade_table", "g_sigma"]
 
-ARCSEC = 206264.8      #: arcseconds per radian (as printed in the tables)
 
 #: how each group is shown: unit and factor from SI
-_SHOWN = {"g": ("mGal", 1e5), "dq": ("m", 1.0), "beta": ("arcsec", ARCSEC)}
+_SHOWN = {"g": ("mGal", 1 / MGAL), "dq": ("m", 1.0), "beta": ("arcsec", 1 / ARCSEC)}
 
 
 def sigma_table(run, hours=(1, 6, 24)) -> Table:
@@ -114,7 +114,7 @@ def consistency(mc) -> Consistency:
     Parameters
     ----------
     mc : MonteCarloResult
-        From :func:`gravalign.montecarlo.monte_carlo`.
+        From :func:`gravalign.kalman.monte_carlo`.
 
     Returns
     -------

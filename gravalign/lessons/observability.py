@@ -1,9 +1,9 @@
 """Studies of the chapter "Observability: where the claim holds"."""
 from __future__ import annotations
 
-from gravalign.observability import exact_rank, latitude_minor, observability
-from gravalign.params import Experiment
+from gravalign._params import Experiment
 from gravalign.lessons.table import Table
+from gravalign.observability import exact_rank, latitude_minor, observability
 
 __all__ = ["VARIANT_NAMES", "rank_table", "exact_table", "minor_table"]
 

@@ -6,13 +6,17 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from gravalign._discretisation import discrete_model
+from gravalign._params import Experiment
+from gravalign._prior import Prior
 from gravalign.conditioning import condition_curve, float64_condition
-from gravalign.discretisation import discrete_model
+from gravalign.derivation import compare_with_variant
 from gravalign.kalman import covariance_run
-from gravalign.observability import observability
-from gravalign.params import Experiment
-from gravalign.prior import Prior
 from gravalign.lessons.table import Table
+from gravalign.observability import observability
+from gravalign.realins import CONFIGS, run_config
+from gravalign.simulation import convergence_study
+from gravalign.units import MGAL
 
 __all__ = ["Claim", "claims", "report_table"]
 
@@ -60,8 +64,6 @@ def claims(exp: Experiment | None = None) -> list:
     list of Claim
         In the paper's order.
     """
-    from gravalign.derivation import compare_with_variant
-    from gravalign.verification import convergence_study
     exp = exp or Experiment.paper()
     out = []
     dpaper = compare_with_variant(exp, "paper", gravity="true-position")
@@ -142,7 +144,6 @@ def claims(exp: Experiment | None = None) -> list:
 def _real_ins_claim(exp: Experiment) -> Claim:
     """The open question: what an INS that can be built gets with GNSS alone (gravity at its
     computed position, ``derived-gradient``), against the accelerometers' sigma^f."""
-    from gravalign.realins import CONFIGS, run_config
     m, _, run = run_config(exp, "derived-gradient", CONFIGS[0], hours=24.0)
     sg = run.sigma[-1, [m.state_names.index(f"g{i}") for i in (1, 2, 3)]]
     o = observability(exp.replace(variant="derived-gradient"), warn=False)
@@ -151,7 +152,7 @@ def _real_ins_claim(exp: Experiment) -> Claim:
     ok = bool(np.all(sg <= 2 * sf)) and not lost
     return Claim("3D gravimetry during alignment (what a real INS gets: gravity at its computed position, "
                  "GNSS only, 24 h)",
-                 f"σ(g_i) = {_join(sg / 1e-5, '.3g')} mGal; rank {o.rank}/{o.n}; not estimable: "
+                 f"σ(g_i) = {_join(sg / MGAL, '.3g')} mGal; rank {o.rank}/{o.n}; not estimable: "
                  f"{', '.join(lost) or 'none'}",
                  "reproduced" if ok else "**contradicted** without eq. (5): the horizontal anomaly is "
                  "tied to the tilt and the east component is lost; it takes an attitude reference and IMU "

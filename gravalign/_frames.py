@@ -1,0 +1,145 @@
+"""Names and frames of the error model: the state / residual / noise names, frame ox on the
+fixed base, the cross-product matrix, and the check of an IMU orientation.
+
+State order as in the paper (Sec. 1, after eq. (6)):
+``x = (dq1..3, dp1..3, beta1..3, g1..3, v1..3, f1..3)``, dim 18.
+The 2D variant deletes dq3, dp3, g3, f3 and the residuals J3^q, J3^p (14 states, 4 residuals).
+
+Frame ``ox`` is geographic: ox1 east, ox2 north, ox3 along q (up).  On a fixed base
+``w = (0, u cos phi, u sin phi)``, ``q = (0, 0, R)`` and ``p = w x q`` (so that
+q' = Omega q + p = 0, eq. (1)).  ``Omega_ik = -e_ijk w_j``, i.e. ``Omega a = -w x a``.
+
+:mod:`gravalign` builds the matrices of eqs. (3)-(6) from these (and re-exports them).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gravalign._params import Experiment
+from gravalign._precision import FLOAT64, Precision
+
+STATE_NAMES_3D = tuple(f"{b}{i}" for b in ("dq", "dp", "beta", "g", "v", "f") for i in (1, 2, 3))
+MEAS_NAMES_3D = ("Jq1", "Jq2", "Jq3", "Jp1", "Jp2", "Jp3")
+NOISE_NAMES_3D = ("uv1", "uv2", "uv3", "uf1", "uf2", "uf3")
+DELETED_2D_STATES = ("dq3", "dp3", "g3", "f3")
+DELETED_2D_MEAS = ("Jq3", "Jp3")
+DELETED_2D_NOISE = ("uf3",)
+
+
+def state_names(dims: int = 3) -> tuple[str, ...]:
+    """State names in the paper's order for ``dims`` = 3 (18 states) or 2 (14 states).
+
+    Parameters
+    ----------
+    dims : int
+        3 or 2.
+
+    Returns
+    -------
+    tuple of str
+        18 or 14 names.
+    """
+    if dims == 3:
+        return STATE_NAMES_3D
+    if dims == 2:
+        return tuple(s for s in STATE_NAMES_3D if s not in DELETED_2D_STATES)
+    raise ValueError(f"dims must be 2 or 3, got {dims!r}")
+
+
+def state_index(name: str, dims: int = 3) -> int:
+    """Position of a named state (e.g. ``"g2"``) in the state vector.
+
+    Parameters
+    ----------
+    name : str
+        A name of :func:`state_names`.
+    dims : int
+        3 or 2.
+
+    Returns
+    -------
+    int
+        0-based index.
+    """
+    names = state_names(dims)
+    if name not in names:
+        raise ValueError(f"state must be one of {list(names)}, got {name!r}")
+    return names.index(name)
+
+
+def skew(a) -> np.ndarray:
+    """Matrix [a x] with [a x] b = a x b, i.e. (a x)_ik = e_ijk a_j (paper's Q_ik = e_ijk q_j).
+
+    Parameters
+    ----------
+    a : 3-vector
+        Any numeric type (float, mpmath, sympy).
+
+    Returns
+    -------
+    (3, 3) array
+        Of the dtype of ``a``.
+    """
+    a1, a2, a3 = a
+    z = a1 * 0
+    return np.array([[z, -a3, a2], [a3, z, -a1], [-a2, a1, z]], dtype=np.asarray(a).dtype)
+
+
+def fixed_base_vectors(exp: Experiment, prec: Precision = FLOAT64):
+    """w, q, p on the fixed base, in ox (SI), as arrays of the working type.
+
+    w = (0, u cos phi, u sin phi) (Sec. 1), q = (0, 0, R), p = w x q.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site (latitude, Earth rate, radius).
+    prec : Precision
+        Working type.
+
+    Returns
+    -------
+    w, q, p : (3,) arrays
+        rad/s, m, m/s.
+    """
+    c, s = prec.cos_sin_deg(exp.site.latitude)
+    u = prec.num(exp.site.earth_rate)
+    R = prec.num(exp.site.radius)
+    zero = prec.num(0)
+    w = np.array([zero, u * c, u * s], dtype=prec.dtype)
+    q = np.array([zero, zero, R], dtype=prec.dtype)
+    p = skew(w) @ q
+    return w, q, p
+
+
+
+def check_orientation(M, dims: int = 3):
+    """A rotation matrix as a tuple of 3 tuples (entries as given, so exact 0/+-1 stay exact).
+
+    It must be orthogonal with determinant +1 (to 1e-12); in 2D it must keep ox3 (a turn about
+    the vertical), since f3 is deleted there.
+
+    Parameters
+    ----------
+    M : (3, 3) array_like
+        Rotation from instrument axes to ox.
+    dims : int
+        3 or 2.
+
+    Returns
+    -------
+    tuple of 3 tuples
+        The entries as given.
+    """
+    try:
+        A = np.array(M, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError(f"orientation must be a 3x3 rotation matrix, got {M!r}") from None
+    if A.shape != (3, 3) or not np.all(np.isfinite(A)):
+        raise ValueError(f"orientation must be a finite 3x3 rotation matrix, got shape {A.shape}")
+    if np.abs(A @ A.T - np.eye(3)).max() > 1e-12 or np.linalg.det(A) < 0:
+        raise ValueError("orientation must be a rotation matrix (orthogonal, det = +1)")
+    if dims == 2 and (abs(A[2, 2] - 1) > 1e-12):
+        raise ValueError("orientation in 2D must be a turn about the vertical ox3 (f3 is deleted)")
+    return tuple(tuple(r) for r in np.asarray(M, dtype=object).tolist())
+

@@ -1,0 +1,16 @@
+"""Fig. 1: the condition number mu(N) of the least-squares operator of eq. (7).
+
+Parts (private): ``_curve`` (:func:`condition_curve`, the certified enclosure), ``_arb`` (the Arb
+Gram update and its certification), ``_float64`` (the float64 algorithms beside it).
+"""
+from gravalign.conditioning._arb import PrecisionLost, gram_blocks
+from gravalign.conditioning._curve import N_MAX, ConditioningResult, condition_curve, mu_enclosure, parse_N
+from gravalign.conditioning._float64 import (
+    LG_MU_FLOAT64_MAX,
+    STACK_N_MAX,
+    Float64Condition,
+    float64_condition,
+    stacked_operator,
+)
+
+__all__ = ['ConditioningResult', 'Float64Condition', 'LG_MU_FLOAT64_MAX', 'N_MAX', 'PrecisionLost', 'STACK_N_MAX', 'condition_curve', 'float64_condition', 'gram_blocks', 'mu_enclosure', 'parse_N', 'stacked_operator']

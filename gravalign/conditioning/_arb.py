@@ -1,0 +1,132 @@
+"""The Arb machinery of Fig. 1: the Gram update of eq. (7) and the certification of its values.
+
+:func:`gram_blocks` accumulates ``G_N = sum_k (H Phi^k)^T (H Phi^k)`` in ball arithmetic
+(python-flint); :func:`_lg_mu_pair` turns one G_N into lg mu of the operator and of its
+unit-column form; :func:`_curve_at` runs one pass at a given number of working digits and
+raises :class:`PrecisionLost` as soon as the ball radii no longer certify a value (the
+caller, :func:`gravalign.conditioning.condition_curve`, restarts with more digits or refuses).
+"""
+from __future__ import annotations
+
+import math
+
+import flint
+import numpy as np
+
+from gravalign._arb import arb_context, arb_mat_lg_radius, to_arb_mat
+
+
+def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
+    """Accumulate G_N = sum_{k=0..N} (H Phi^k)^T (H Phi^k) in Arb.
+
+    This is the block-by-block update of the normal-equation operator of eq. (7): each new
+    block H Phi^k costs one 6x18 by 18x18 product, never a re-factorisation.
+
+    Parameters
+    ----------
+    Phi : (n, n) array
+        Transition matrix over one step (mpf entries at ``work_dps`` digits).
+    H : (m, n) array
+    N : int
+        Last cycle.
+    work_dps : int
+        Working digits of the Arb arithmetic.
+    every : int, optional
+        Yield every ``every``-th k only (and the last).
+
+    Yields
+    ------
+    (k, G_k) : (int, flint.arb_mat (n, n))
+    """
+    with arb_context(work_dps):
+        P = to_arb_mat(Phi)
+        B = to_arb_mat(H)
+        G = B.transpose() * B
+        for k in range(N + 1):
+            if k > 0:
+                B = B * P
+                G = G + B.transpose() * B
+            if every is None or k % every == 0 or k == N:
+                yield k, G
+
+
+def _normalise(G, n):
+    """D G D with D = diag(G)^-1/2: the Gram matrix of the column-normalised operator."""
+    d = [G[i, i] for i in range(n)]
+    D = flint.arb_mat(n, n)
+    for i in range(n):
+        D[i, i] = 1 / d[i].sqrt() if d[i] > 0 else flint.arb(1)
+    return D * G * D, d
+
+
+def _mid_float(M, n) -> np.ndarray:
+    """Midpoints of an arb_mat as float64 (each entry rounded once)."""
+    rows = M.tolist()
+    return np.array([[float(x.mid()) for x in row] for row in rows])
+
+
+def _lg_mu_pair(G, n, dps, Gi=None) -> tuple[float, float]:
+    """lg mu of A (G = A^T A) and of A with unit columns, from two largest eigenvalues.
+
+    mu(A)^2 = ||G||_2 ||G^-1||_2 = lambda_max(G) lambda_max(G^-1).  Only the inverse needs
+    the high precision (it is formed in Arb at the working precision, 2 dps + 20 digits);
+    both largest eigenvalues are well conditioned (relative error ~1e-16 even after rounding
+    the matrices to float64), so they are taken by LAPACK.  Column normalisation
+    D = diag(G)^-1/2 gives D G D and its inverse D^-1 G^-1 D^-1 at no extra cost.
+    Returns inf where G is singular, or its condition exceeds 10^(2 dps), at this precision.
+    """
+    if Gi is None:
+        try:
+            Gi = G.inv()
+        except ZeroDivisionError:
+            return math.inf, math.inf
+    Gf, Gif = _mid_float(G, n), _mid_float(Gi, n)
+    if not (np.all(np.isfinite(Gif)) and np.all(np.diag(Gf) > 0)):
+        return math.inf, math.inf
+    d = np.sqrt(np.diag(Gf))
+    out = []
+    for A, B in ((Gf, Gif), (Gf / np.outer(d, d), Gif * np.outer(d, d))):
+        lam, lam_inv = np.linalg.eigvalsh(A)[-1], np.linalg.eigvalsh(B)[-1]
+        lg = 0.5 * (math.log10(lam) + math.log10(lam_inv)) if lam > 0 and lam_inv > 0 else math.inf
+        out.append(math.inf if lg > dps else lg)
+    return out[0], out[1]
+
+
+class PrecisionLost(ArithmeticError):
+    """The Arb balls of the Gram matrix grew too wide for the digits asked (see
+    :func:`condition_curve`)."""
+
+
+def _lg_rel_radius(M) -> float:
+    """log10 of the largest entry radius of an arb_mat relative to its largest midpoint."""
+    rad, big = arb_mat_lg_radius(M)
+    return rad - big if big > -math.inf else math.inf
+
+
+def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress):
+    """One pass of the Gram update at ``work`` digits; raises PrecisionLost(N, lg relrad)."""
+    want = set(Ns)
+    orig, norm = [], []
+    last_ok = None
+    for k, G in gram_blocks(d_Phi, d_H, Ns[-1], work):
+        if k in want:
+            with arb_context(work):
+                lg_r = max(_lg_rel_radius(G), -work)
+                # the balls must stay narrow beside 10^-(2 dps): below that, an inversion that
+                # fails means a condition beyond 10^(2 dps) (mu = inf at these digits)
+                if not lg_r < -(2 * dps + 5):
+                    raise PrecisionLost(k, lg_r, last_ok)
+                try:
+                    Gi = G.inv()
+                except ZeroDivisionError:
+                    a = b = math.inf
+                else:
+                    a, b = _lg_mu_pair(G, n, dps, Gi)
+                    if math.isfinite(a) and not _lg_rel_radius(Gi) < -12:
+                        raise PrecisionLost(k, lg_r, last_ok)
+            orig.append(a)
+            norm.append(b)
+            last_ok = k
+            if progress:
+                progress(len(orig), len(Ns))
+    return orig, norm

@@ -1,0 +1,238 @@
+"""Live explorers for a running notebook (ipywidgets): each redraws from the library in < 1 s.
+
+They need a kernel: in the static HTML book (``GRAVALIGN_STATIC_BOOK=1``, set by the book's
+build) an explorer shows a one-line note instead of its widgets (and the chapters may also tag
+the cell ``remove-output``); the precomputed :mod:`gravalign.explorers` take their place.
+
+Each explorer is a :class:`LiveExplorer`: a set of ipywidgets controls and a ``draw(**values)``
+function returning a matplotlib figure.  A change of any control calls ``draw`` and shows the
+new figure; :meth:`LiveExplorer.set` does the same from code and returns the figure, which is
+how the callbacks are tested and timed (``bench/widgets_redraw.py``).  Creating one sets the
+kernel's OpenBLAS to one thread (:func:`gravalign.gridmap.one_blas_thread`): for these small
+matrices that is ~10x faster on 2 cores than OpenBLAS's default threads.
+
+They draw float64 results only where the precision study of the book shows float64 is safe:
+the square-root filter (agrees with the 50-digit reference to ~1e-8) and the float64 SVD of
+the operator of eq. (7) (agrees with 50 digits for N >= 5).
+"""
+from __future__ import annotations
+
+import os
+
+import numpy as np
+
+from gravalign._params import SENSOR_GRADES, Experiment
+from gravalign.conditioning import float64_condition
+from gravalign.figures import style
+from gravalign.gridmap import one_blas_thread
+
+#: what a static page shows in place of the live widgets
+STATIC_NOTE = ("*A live explorer is here in a running notebook (download this chapter as .ipynb): "
+               "its sliders redraw from the library; this static page shows the precomputed explorers.*")
+
+#: cycle counts of the live Fig. 1 curves
+CONDITIONING_N = (5, 10, 20, 50, 100, 200, 500)
+
+
+def grade_options() -> list:
+    """Dropdown options (label, grade name) from the one list of grades, :data:`gravalign.SENSOR_GRADES`.
+
+    Returns
+    -------
+    list of (str, str)
+        Label with sig_v (rad/s) and sig_f (m/s²), grade name.
+    """
+    return [(f"{k} (σv {g['sig_v']:.3g} rad/s, σf {g['sig_f']:.3g} m/s²)", k) for k, g in SENSOR_GRADES.items()]
+
+
+class LiveExplorer:
+    """ipywidgets controls around a ``draw(**values) -> matplotlib.figure.Figure``.
+
+    Parameters
+    ----------
+    draw : callable
+        ``draw(**values) -> matplotlib.figure.Figure``.
+    controls : dict
+        Control name -> ipywidgets value widget.
+
+    Attributes
+    ----------
+    controls : dict
+        Control name -> ipywidgets value widget.
+    figure : matplotlib.figure.Figure or None
+        The figure drawn last (None before the first draw).
+    widget : ipywidgets.VBox
+        The ipywidgets box shown in the notebook.
+    """
+
+    def __init__(self, draw, controls: dict):
+        import ipywidgets as W
+
+        one_blas_thread()
+        self.draw, self.controls, self.figure = draw, dict(controls), None
+        self.output = W.Output()
+        for w in self.controls.values():
+            w.observe(self._changed, names="value")
+        self.widget = W.VBox([W.HBox(list(self.controls.values())[i:i + 3])
+                              for i in range(0, len(self.controls), 3)] + [self.output])
+        self.redraw()
+
+    def values(self) -> dict:
+        """The current control values.
+
+        Returns
+        -------
+        dict
+            Control name -> value.
+        """
+        return {k: w.value for k, w in self.controls.items()}
+
+    def redraw(self):
+        """Draw the figure for the current values, show it in the output area, return it.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The new figure.
+        """
+        import matplotlib.pyplot as plt
+        from IPython.display import display
+        fig = self.draw(**self.values())
+        plt.close(fig)                      # shown once, below, not again by the inline backend
+        with self.output:
+            self.output.clear_output(wait=True)
+            display(fig)
+        self.figure = fig
+        return fig
+
+    def _changed(self, change):
+        self.redraw()
+
+    def set(self, **values):
+        """Set controls (as a reader would) and return the figure they produce.
+
+        Parameters
+        ----------
+        **values
+            Control name -> new value.
+
+        Returns
+        -------
+        matplotlib.figure.Figure or None
+            The figure drawn last.
+        """
+        unknown = set(values) - set(self.controls)
+        if unknown:
+            raise KeyError(f"no control {sorted(unknown)}; controls are {sorted(self.controls)}")
+        for k, v in values.items():
+            self.controls[k].value = v      # the observer redraws when the value changes
+        return self.figure
+
+    def _ipython_display_(self):
+        from IPython.display import Markdown, display
+        if os.environ.get("GRAVALIGN_STATIC_BOOK") == "1":
+            display(Markdown(STATIC_NOTE))
+        else:
+            display(self.widget)
+
+
+def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, variant="paper"):
+    """Fig. 5 for one setting: sigma(g_i) of the square-root covariance run, log-log.
+
+    Parameters
+    ----------
+    latitude : float
+        deg.
+    sigma_q : float
+        GNSS noise, m.
+    grade : str
+        A key of SENSOR_GRADES.
+    h : float
+        Step, s.
+    hours : float
+        Horizon, h.
+    variant : str
+        Model variant.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        sigma(g_i), m/s², against time.
+    """
+    import gravalign as ga
+    exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
+    dm = ga.discrete_model(exp)
+    steps = max(1, int(round(hours * 3600 / h)))
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
+    return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
+
+
+def live_sigma_explorer() -> LiveExplorer:
+    """Latitude, sigma_q, sensor grade, h, horizon and variant redrawing sigma(g_i) (Fig. 5).
+
+    Returns
+    -------
+    LiveExplorer
+        Around :func:`sigma_figure`.
+    """
+    import ipywidgets as W
+
+    import gravalign as ga
+    return LiveExplorer(sigma_figure, {
+        "latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
+        "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),
+        "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors"),
+        "h": W.FloatSlider(20, min=10, max=100, step=5, description="h [s]"),
+        "hours": W.FloatSlider(24, min=1, max=48, step=1, description="T [h]"),
+        "variant": W.Dropdown(options=list(ga.VARIANTS), value="paper", description="variant")})
+
+
+def _field(res, name):
+    """A field of float64_condition's result, whether a dict or a dataclass."""
+    return res[name] if isinstance(res, dict) else getattr(res, name)
+
+
+def conditioning_figure(latitude=45.0, h=100.0, variant="paper"):
+    """Fig. 1 for one setting: lg mu(N) by float64 SVD, original and column-normalised.
+
+    Parameters
+    ----------
+    latitude : float
+        deg.
+    h : float
+        Step, s.
+    variant : str
+        Model variant.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        lg mu against N.
+    """
+    import matplotlib.pyplot as plt
+
+    exp = Experiment.paper(latitude=latitude, variant=variant)
+    a = float64_condition(exp, CONDITIONING_N, h=h)
+    b = float64_condition(exp, CONDITIONING_N, h=h, normalised=True)
+    with style():
+        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+        ax.semilogx(CONDITIONING_N, np.array(_field(a, "svd")), "o-", label="1: original (float64 SVD)")
+        ax.semilogx(CONDITIONING_N, np.array(_field(b, "svd")), "s-", label="2: column-normalised (float64 SVD)")
+        ax.set_xlabel("N"); ax.set_ylabel("lg mu(N)"); ax.legend()
+        ax.set_title(f"phi = {latitude:g} deg, h = {h:g} s, {variant}")
+    return fig
+
+
+def live_conditioning_explorer() -> LiveExplorer:
+    """Latitude, h and variant redrawing lg mu(N) by float64 SVD (safe for N >= 5, see the book).
+
+    Returns
+    -------
+    LiveExplorer
+        Around :func:`conditioning_figure`.
+    """
+    import ipywidgets as W
+    return LiveExplorer(conditioning_figure, {
+        "latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
+        "h": W.FloatSlider(100, min=10, max=500, step=10, description="h [s]"),
+        "variant": W.Dropdown(options=["paper", "derived"], value="paper", description="variant")})

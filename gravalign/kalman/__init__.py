@@ -1,0 +1,23 @@
+"""Kalman filtering of eq. (8): the covariance run in several numerical forms, the data filter,
+the RTS smoother and seeded Monte Carlo.
+
+Parts (private): ``_run`` (:class:`FilterRun`, :func:`covariance_run`, :func:`filter_data`),
+``_linalg`` (factors, QR, gains, the test of S), ``_arb`` (the Arb reference form ``mpNN``),
+``_smoother`` (RTS), ``_montecarlo``.
+"""
+from gravalign.kalman._arb import arb_run, parse_mp_form
+from gravalign.kalman._forms import FLOAT64_FORMS, FORMS, Form, parse_form
+from gravalign.kalman._linalg import (
+    S_RCOND_MIN,
+    FilterBreakdown,
+    FloatSegment,
+    float_segments,
+    innovation_rcond,
+    psd_factor,
+)
+from gravalign.kalman._montecarlo import MonteCarloResult, monte_carlo, simulate_linear
+from gravalign.kalman._result import FilterRun
+from gravalign.kalman._run import covariance_run, filter_data
+from gravalign.kalman._smoother import rts_smoother
+
+__all__ = ['FLOAT64_FORMS', 'FORMS', 'FilterBreakdown', 'FilterRun', 'FloatSegment', 'Form', 'MonteCarloResult', 'S_RCOND_MIN', 'arb_run', 'covariance_run', 'filter_data', 'float_segments', 'innovation_rcond', 'monte_carlo', 'parse_form', 'parse_mp_form', 'psd_factor', 'rts_smoother', 'simulate_linear']

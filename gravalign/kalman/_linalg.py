@@ -1,0 +1,173 @@
+"""The numerical building blocks of the float64 filter forms of :mod:`gravalign.kalman`.
+
+Factors of positive semidefinite matrices (:func:`psd_factor`, of whatever rank: the GNSS
+noise R of eq. (8) has rank 3 of 6), the float64 matrices of a model's segments with their
+factors (:func:`float_segments`), the Householder R factor of the square-root array form, its
+gain, the conditioning test of the innovation covariance S (:func:`innovation_rcond`,
+:data:`S_RCOND_MIN`) and the health counters of a covariance.  :class:`FilterBreakdown` is
+what every form raises when S is lost.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.linalg import solve_triangular
+from scipy.linalg.lapack import dgeqrf
+
+from gravalign._discretisation import AnyModel, as_schedule
+from gravalign._precision import to_float
+
+
+class FilterBreakdown(ArithmeticError):
+    """A form lost positive definiteness of S = H P H^T + R, or S became singular to its
+    precision (cannot continue); the message names the cycle."""
+
+
+def _check_P0(P0, n):
+    if np.iscomplexobj(P0):
+        raise ValueError("P0 must be real (a covariance), got complex entries")
+    try:
+        P0 = np.asarray(P0, dtype=float)
+    except (TypeError, ValueError):
+        raise ValueError("P0 must be an (n, n) array of real numbers") from None
+    if P0.shape != (n, n):
+        raise ValueError(f"P0 must have shape ({n}, {n}), got {P0.shape}")
+    if not np.all(np.isfinite(P0)):
+        raise ValueError("P0 must be finite")
+    if np.abs(P0).max(initial=0.0) > 1e200:
+        raise ValueError("P0 entries must lie in [-1e200, 1e200] (SI squared): beyond, products overflow float64")
+    if not np.allclose(P0, P0.T, rtol=1e-12, atol=0):
+        raise ValueError("P0 must be symmetric")
+    if np.any(np.diag(P0) < 0):
+        raise ValueError("P0 must be positive semidefinite (negative diagonal)")
+    d = np.sqrt(np.diag(P0))
+    s = np.where(d > 0, d, 1.0)
+    if np.linalg.eigvalsh(P0 / np.outer(s, s)).min() < -1e-12:
+        raise ValueError("P0 must be positive semidefinite")
+    return P0
+
+
+def psd_factor(Q) -> np.ndarray:
+    """A factor L with L L^T = Q for a symmetric positive semidefinite Q of rank r.
+
+    Eigen-decomposition of the diagonally scaled Q; eigenvalues below 1e-15 of the largest
+    are dropped.  Q = 0 gives an (n, 0) factor.
+
+    Parameters
+    ----------
+    Q : (n, n) array
+
+    Returns
+    -------
+    (n, r) array
+    """
+    Q = np.asarray(Q, dtype=float)
+    d = np.sqrt(np.where(np.diag(Q) > 0, np.diag(Q), 1.0))
+    w, V = np.linalg.eigh(Q / np.outer(d, d))
+    keep = w > 1e-15 * max(w.max(), 0.0) if w.max() > 0 else np.zeros(len(w), bool)
+    return (d[:, None] * V[:, keep]) * np.sqrt(w[keep])
+
+
+@dataclass(frozen=True)
+class FloatSegment:
+    """float64 matrices of one segment of a schedule, with their factors."""
+
+    Phi: np.ndarray
+    Qd: np.ndarray
+    H: np.ndarray
+    R: np.ndarray
+    Lq: np.ndarray    # Qd = Lq Lq^T
+    Rh: np.ndarray    # R = Rh Rh^T
+
+
+def float_segments(model: AnyModel):
+    """The float64 matrices of every segment of a model, with their factors.
+
+    Parameters
+    ----------
+    model : DiscreteModel or ModelSchedule
+
+    Returns
+    -------
+    (segments, schedule) : (list of FloatSegment, ModelSchedule)
+    """
+    sch = as_schedule(model)
+    segs = []
+    for dm in sch.models:
+        Phi, Qd, H, R = (to_float(a) for a in (dm.Phi, dm.Qd, dm.H, dm.R))
+        # the discretisation's own factor of Qd where it has one (see discretisation.noise_factor)
+        Lq = dm.Lq if dm.Lq is not None else psd_factor(Qd)    # None for mp models only
+        segs.append(FloatSegment(Phi, Qd, H, R, Lq, psd_factor(R)))
+    return segs, sch
+
+
+def _qr_r(X: np.ndarray) -> np.ndarray:
+    """R factor of X = Q R (Householder, LAPACK dgeqrf), shape (n, n) for X of n columns.
+
+    A wide X (fewer rows than columns, a rank-deficient factor) is padded with zero rows.
+    """
+    m, n = X.shape
+    if m < n:
+        X = np.vstack([X, np.zeros((n - m, n))])
+    qr, _tau, _work, info = dgeqrf(X)
+    if info != 0:
+        raise FilterBreakdown(f"QR factorisation failed (LAPACK info {info})")
+    return np.triu(qr[:n])
+
+
+def _singular_S_message(form: str, k: int, h: float, rc: float) -> str:
+    return (f"{form} form: innovation covariance S singular to float64 precision at cycle {k} (t = {k * h:g} s; "
+            f"scaled reciprocal condition {rc:.2g} <= {S_RCOND_MIN:g}): a noise-free residual combination is "
+            f"already known (a deterministic model, lam_v = lam_f = 0: eq. (8) has no unique gain), or the "
+            f"step h = {h:g} s is so short that consecutive residuals repeat each other to float64 precision "
+            f"(use form='mp50'); an mpNN form tells how far the exact filter goes")
+
+
+def _sqrt_gain(Se: np.ndarray, Kb: np.ndarray) -> np.ndarray:
+    """K = Kb Se^-1 (Se lower triangular, S = Se Se^T).
+
+    A zero pivot of Se is an innovation of zero variance: a noise-free residual combination
+    whose value the filter already knows (a deterministic model, ``lam_v = lam_f = 0``, after
+    P has collapsed).  Its column of Kb is zero as well, and the gain is the minimum-norm one,
+    Kb Se^+ (pseudo-inverse), which gives those residuals no weight.
+    """
+    d = np.abs(np.diag(Se))
+    if d.size and d.min() > 1e-12 * d.max():
+        return solve_triangular(Se.T, Kb.T, lower=False, check_finite=False).T
+    return Kb @ np.linalg.pinv(Se, rcond=1e-12)
+
+
+def _health(P):
+    """(asymmetric, indefinite) flags of a covariance, on its diagonally scaled form."""
+    d = np.sqrt(np.abs(np.diag(P)))
+    s = np.where(d > 0, d, 1.0)
+    Ps = P / np.outer(s, s)
+    return (np.abs(Ps - Ps.T).max() > 1e-12, np.linalg.eigvalsh((Ps + Ps.T) / 2).min() < -1e-12)
+
+
+#: smallest reciprocal condition of the diagonally scaled innovation covariance S a float64
+#: form accepts.  Measured: >= 1.4e-9 over the paper's runs (24 h, 2D/3D, pole, derived,
+#: sigma_q = 1e-4, strategic sensors, h = 1 s); the deterministic model (lam_v = lam_f = 0),
+#: whose S is exactly singular at cycle 4 (zero to 400 and 600 digits), gives 1.3e-13 there.
+S_RCOND_MIN = 1e-11
+
+
+def innovation_rcond(S: np.ndarray) -> float:
+    """Reciprocal condition of D S D, D = diag(S)^-1/2 (S symmetric, float64): lambda_min / lambda_max.
+
+    Parameters
+    ----------
+    S : (m, m) array
+        Innovation covariance, m^2 and m^2/s^2.
+
+    Returns
+    -------
+    float
+        In [-1, 1]; <= 0 for an indefinite or singular S.
+    """
+    d = np.sqrt(np.abs(np.diag(S)))
+    if not np.all(d > 0):
+        return 0.0
+    w = np.linalg.eigvalsh((S + S.T) / (2 * np.outer(d, d)))
+    return float(w[0] / w[-1]) if w[-1] > 0 else 0.0

@@ -1,0 +1,52 @@
+"""The result of a covariance run of eq. (8): sigmas, and gains and covariances when kept."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class FilterRun:
+    """Result of a covariance run of eq. (8).
+
+    Attributes
+    ----------
+    t : (K+1,) array
+        Times t_k = k h, s.
+    sigma : (K+1, n) array
+        Standard deviations of the state estimates, SI.
+    state_names : tuple of str
+    form : str
+    gains : tuple of (n, m) arrays
+        K_k for k = 1..K (``keep=True`` only).
+    P_prior, P_post : tuple of (n, n) arrays
+        P-(k) and P+(k), k = 1..K (``keep=True`` only; the smoother and NEES need them).
+    failed_at : int or None
+        Cycle at which a float64 form broke down (``on_failure="stop"``).
+    asym_steps, indef_steps : int
+        Steps where the scaled P lost symmetry beyond 1e-12, or had an eigenvalue < -1e-12
+        (``health=True``).
+    """
+
+    t: np.ndarray
+    sigma: np.ndarray
+    state_names: tuple
+    form: str
+    gains: tuple = ()
+    P_prior: tuple = ()
+    P_post: tuple = ()
+    failed_at: int | None = None
+    asym_steps: int = 0
+    indef_steps: int = 0
+
+    def at_hours(self, hours) -> np.ndarray:
+        """sigma at the steps nearest to the given times (h), shape (len(hours), n)."""
+        idx = [int(np.argmin(np.abs(self.t - 3600.0 * h))) for h in hours]
+        return self.sigma[idx]
+
+    def as_dict(self) -> dict:
+        """t, sigma, state names, form and health counters (JSON-ready lists)."""
+        return {"t": self.t.tolist(), "sigma": self.sigma.tolist(), "state_names": list(self.state_names),
+                "form": self.form, "failed_at": self.failed_at, "asym_steps": self.asym_steps,
+                "indef_steps": self.indef_steps}

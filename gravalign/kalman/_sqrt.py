@@ -1,0 +1,95 @@
+"""The square-root covariance form of eq. (8): QR array form, float64 (the library's default form).
+
+The factor S of P = S S^T is propagated by QR of ``[Phi S, Lq]`` (time update) and of the pre-array
+``[[Rh, H S], [0, S]]`` (measurement update), so P stays symmetric and positive semidefinite by
+construction and the innovation covariance is tested on its factor.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from gravalign.kalman._linalg import (
+    S_RCOND_MIN,
+    FilterBreakdown,
+    _health,
+    _qr_r,
+    _singular_S_message,
+    _sqrt_gain,
+    innovation_rcond,
+    psd_factor,
+)
+from gravalign.kalman._result import FilterRun
+
+
+def _run_sqrt(sch, segs, seq, P0, steps: int, keep: bool, health: bool, on_failure: str, progress) -> FilterRun:
+    """Square-root covariance run over ``steps`` cycles (arguments validated by ``covariance_run``).
+
+    Parameters
+    ----------
+    sch : ModelSchedule
+        The float64 schedule.
+    segs : list of FloatSegment
+        Its segments' float64 matrices and factors.
+    seq : sequence of int
+        Segment index of each step.
+    P0 : (n, n) array
+        Prior covariance, SI.
+    steps : int
+        Cycles K.
+    keep, health : bool
+        Keep gains and P-/P+; count unhealthy steps.
+    on_failure : {"raise", "stop"}
+        What a breakdown does.
+    progress : callable or None
+        ``progress(k, K)`` every 10 %.
+
+    Returns
+    -------
+    FilterRun
+    """
+    form = "sqrt"
+    n = sch.n
+    sig = np.empty((steps + 1, n))
+    sig[0] = np.sqrt(np.diag(P0))
+    gains, Ppri, Ppost = [], [], []
+    bad = [0, 0]
+    tick = max(1, steps // 10)
+    failed = None
+    S = _qr_r(psd_factor(P0).T).T
+    pre = []                                   # measurement pre-array of each segment
+    for g in segs:
+        m, r = g.H.shape[0], g.Rh.shape[1]
+        A = np.zeros((m + n, r + n))
+        A[:m, :r] = g.Rh
+        pre.append(A)
+    for k in range(1, steps + 1):
+        g, A = segs[seq[k - 1]], pre[seq[k - 1]]
+        m, r = g.H.shape[0], g.Rh.shape[1]
+        # time update: S- S-^T = Phi S S^T Phi^T + Qd
+        S = _qr_r(np.hstack([g.Phi @ S, g.Lq]).T).T
+        if keep:
+            Ppri.append(S @ S.T)
+        # measurement update, array form:  [[Rh, H S], [0, S]] Theta = [[Se, 0], [Kb, S+]]
+        A[:m, r:] = g.H @ S
+        A[m:, r:] = S
+        L = _qr_r(A.T).T
+        Se, Kb, S = L[:m, :m], L[m:, :m], L[m:, m:]
+        rc = innovation_rcond(Se @ Se.T)
+        if not rc > S_RCOND_MIN:
+            if on_failure == "raise":
+                raise FilterBreakdown(_singular_S_message(form, k, sch.h, rc))
+            failed = k
+            sig[k:] = np.nan
+            break
+        if keep:
+            gains.append(_sqrt_gain(Se, Kb))
+            Ppost.append(S @ S.T)
+        sig[k] = np.sqrt(np.sum(S * S, axis=1))
+        if health:
+            bad = [b + f for b, f in zip(bad, _health(S @ S.T))]
+        if progress and (k % tick == 0 or k == steps):
+            progress(k, steps)
+
+    return FilterRun(t=sch.h * np.arange(steps + 1), sigma=sig, state_names=sch.state_names, form=form,
+                     gains=tuple(gains), P_prior=tuple(Ppri), P_post=tuple(Ppost), failed_at=failed,
+                     asym_steps=int(bad[0]), indef_steps=int(bad[1]))

@@ -1,0 +1,295 @@
+"""Experiments of the chapter "Can a real INS weigh the Earth?", returning frozen dataclasses.
+
+* :func:`realisability` -- which gravity mechanisation a real INS can implement and which model
+  variant its flow map matches;
+* :func:`run_config` / :func:`aid_table` -- sigma of g (and beta, dq) at 1 h and 24 h and the rank
+  for model variants x aid configurations (GNSS only, attitude / azimuth references, indexing);
+* :func:`aided_truth` -- one filter run against the nonlinear simulator, aided and turned.
+
+The flow-map check and the nonlinear-truth run are in :mod:`gravalign.realins` (re-exported
+here).
+
+The design studies (sweeps, the tilt / g / f pairs, the plain answers) are in
+:mod:`gravalign.realins`.
+
+Units: SI inside; the tables print mGal (1e-5 m/s^2) and arcsec.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from gravalign._params import Experiment
+from gravalign.aids import aided_prior
+from gravalign.kalman import covariance_run
+from gravalign.observability import gramian_observability
+from gravalign.rotation import model_schedule
+from gravalign.units import ARCSEC, MGAL
+from gravalign.validation import check_positive
+
+
+@dataclass(frozen=True)
+class AidConfig:
+    """An aid configuration: a label, an indexing schedule spec and aid specs.
+
+    Attributes
+    ----------
+    label : str
+        What the tables show.
+    rotation : str or None
+        Indexing schedule spec (:func:`gravalign.rotation.parse_rotation`), None: no turns.
+    aids : tuple of str
+        Aid specs (:func:`gravalign.aids.parse_aid`).
+    """
+
+    label: str
+    rotation: str | None = None
+    aids: tuple = ()
+
+
+CONFIGS = (
+    AidConfig("GNSS only"),
+    AidConfig("+ attitude 1″", None, ("attitude:1arcsec",)),
+    AidConfig("+ attitude 1″, 5″ bias", None, ("attitude:1arcsec:bias=5arcsec",)),
+    AidConfig("+ azimuth 10″", None, ("azimuth:10arcsec",)),
+    AidConfig("+ 2-position z180", "z180:30min"),
+    AidConfig("+ 4-position z90", "z90:30min"),
+    AidConfig("+ z180 with east flip", "z180x180:30min"),
+    AidConfig("+ flip rotation + attitude 1″", "z180x180:30min", ("attitude:1arcsec",)),
+)
+
+#: nonlinear-truth cases of the chapter: (label, variant, gravity mechanisation, configuration)
+TRUTH_CASES = (("`derived-tilt` / G0(q_GNSS), GNSS only", "derived-tilt", "constant", CONFIGS[0]),
+               ("`derived-tilt` / G0(q_GNSS), flip rotation + attitude 1″", "derived-tilt", "constant", CONFIGS[7]),
+               ("`derived-gradient` / G0(q^), GNSS only", "derived-gradient", "computed", CONFIGS[0]))
+
+#: (label, variant): the printed model, eq. (5) with derived signs, and the two realisable ones
+MODELS = (("paper", "paper"), ("derived (eq. 5)", "derived"),
+          ("realisable: G0(q^)", "derived-gradient"), ("realisable: G0(q_GNSS)", "derived-tilt"))
+
+
+def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 24.0, prior=None,
+               form: str = "sqrt", keep: bool = False):
+    """(model, P0, FilterRun) of one variant and aid configuration over ``hours``.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site, sensors, step h.
+    variant : str
+        Model variant.
+    config : AidConfig
+        Rotation and aids.
+    hours : float
+        Horizon, h, > 0 (at least one step).
+    prior : Prior, optional
+        Prior of the states of eq. (3).
+    form : str
+        Covariance-run form (``"sqrt"``: square-root filter).
+    keep : bool
+        Keep the gains (needed by :func:`gravalign.filter_data`).
+
+    Returns
+    -------
+    model : ModelSchedule
+        The (possibly rotating, aided) model.
+    P0 : (n, n) array
+        Prior covariance, SI^2.
+    run : FilterRun
+        The covariance run.
+    """
+    hours = check_positive("hours", hours)
+    m = model_schedule(exp, config.rotation, config.aids, variant=variant)
+    P0 = aided_prior(exp, m.state_names, prior, config.aids)
+    steps = int(round(hours * 3600 / exp.h))
+    if steps < 1:
+        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    return m, P0, covariance_run(m, P0, steps, form=form, keep=keep)
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One cell row of :class:`AidTable` (SI: m/s^2, rad, m).
+
+    Attributes
+    ----------
+    model, variant, config : str
+        Model label, variant name, configuration label.
+    sigma_g, sigma_beta, sigma_dq : dict
+        hour -> (3,) sigma of g1..3 (m/s^2), beta1..3 (rad), dq1..3 (m).
+    rank : int or None
+        Rank of the aided model (None: not computed).
+    n : int
+        Number of states.
+    g_estimable : dict
+        {"g1": bool, ...} (empty without the rank).
+    null_space : tuple of dict
+        Unobservable directions, {state: coefficient}.
+    """
+
+    model: str
+    variant: str
+    config: str
+    sigma_g: dict            # hour -> (3,) sigma(g1..3)
+    sigma_beta: dict         # hour -> (3,)
+    sigma_dq: dict           # hour -> (3,)
+    rank: int | None
+    n: int
+    g_estimable: dict
+    null_space: tuple
+
+
+@dataclass(frozen=True)
+class AidTable:
+    """sigma of g at the given hours and the rank, for models x aid configurations.
+
+    Attributes
+    ----------
+    rows : tuple of TableRow
+        One per model and configuration.
+    hours : tuple of float
+        Times reported, h.
+    sigma_f : float
+        Accelerometer sigma of the experiment, m/s^2.
+    rank_dps : int or None
+        Digits of the ranks (None: not computed).
+    seconds : float
+        Wall time of the table, s.
+    """
+
+    rows: tuple
+    hours: tuple
+    sigma_f: float
+    rank_dps: int | None
+    seconds: float
+
+    def row(self, variant: str, config: str) -> TableRow:
+        """The row of a variant name and a configuration label.
+
+        Parameters
+        ----------
+        variant : str
+            Variant name.
+        config : str
+            Configuration label.
+
+        Returns
+        -------
+        TableRow
+            The first matching row.
+        """
+        for r in self.rows:
+            if r.variant == variant and r.config == config:
+                return r
+        raise ValueError(f"no row for variant {variant!r} and configuration {config!r}")
+
+    def markdown(self, variants=None) -> str:
+        """The table in mGal, one line per model and configuration.
+
+        Parameters
+        ----------
+        variants : sequence of str, optional
+            Only these variants (default: all).
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        hs = self.hours
+        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h" for h in hs for i in (1, 2, 3)] + ["rank"]
+        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for r in self.rows:
+            if variants and r.variant not in variants:
+                continue
+            vals = [f"{x / MGAL:.3g}" for h in hs for x in r.sigma_g[h]]
+            rk = "" if r.rank is None else f"{r.rank}/{r.n}"
+            out.append("| " + " | ".join([r.model, r.config] + vals + [rk]) + " |")
+        return "\n".join(out)
+
+    def kalman_markdown(self, config: str = "GNSS only") -> str:
+        """sigma of g (mGal), dq (m), beta (arcsec) at each hour, rank and the states of the
+        unobservable directions, one line per model, for one configuration.
+
+        Parameters
+        ----------
+        config : str
+            Configuration label.
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        hs = self.hours
+        head = ["model"] + [f"σ({grp}) {h:g} h" for grp in ("g", "δq", "β") for h in hs] + ["rank", "unobservable"]
+        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for r in self.rows:
+            if r.config != config:
+                continue
+            fmt = lambda a, k: ", ".join(f"{x * k:.3g}" for x in a)   # noqa: E731
+            vals = [fmt(r.sigma_g[h], 1 / MGAL) for h in hs] + [fmt(r.sigma_dq[h], 1.0) for h in hs] + \
+                [fmt(r.sigma_beta[h], 1 / ARCSEC) for h in hs]
+            null = "; ".join("{" + ", ".join(sorted(d)) + "}" for d in r.null_space) or "none"
+            out.append("| " + " | ".join([r.model] + vals + [f"{r.rank}/{r.n}", null]) + " |")
+        return "\n".join(out)
+
+
+def _cell(args):
+    """One table cell: (label, variant, config, hours, FilterRun sigmas at hours, names, GramianResult)."""
+    exp, lab, var, cfg, hours, prior, dps = args
+    run = run_config(exp, var, cfg, max(hours), prior)[2]
+    rk = None
+    if dps is not None:
+        rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
+    return lab, var, cfg, run.at_hours(hours), run.state_names, rk
+
+
+def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hours=(1.0, 24.0),
+              rank_dps: int | None = 30, prior=None, executor=None) -> AidTable:
+    """Run every model x configuration (square-root filter, one covariance run each) and its rank.
+
+    Parameters
+    ----------
+    exp : Experiment, optional
+        Default :meth:`Experiment.paper`.
+    models : sequence of (label, variant)
+        The models (rows).
+    configs : sequence of AidConfig
+        The aid configurations.
+    hours : sequence of float
+        Times reported, h; the run lasts max(hours).
+    rank_dps : int or None
+        Digits of the rank (:func:`gravalign.observability.gramian_observability`); None skips it.
+    prior : Prior, optional
+        Prior of the states of eq. (3).
+    executor : concurrent.futures.Executor, optional
+        Maps the cells (a process pool uses every core).
+
+    Returns
+    -------
+    AidTable
+        One row per model and configuration.
+    """
+    import time
+    t0 = time.perf_counter()
+    exp = exp or Experiment.paper()
+    hours = tuple(float(h) for h in hours)
+    args = [(exp, lab, var, cfg, hours, prior, rank_dps) for lab, var in models for cfg in configs]
+    cells = list(executor.map(_cell, args)) if executor is not None else [_cell(a) for a in args]
+    rows = []
+    for lab, var, cfg, S, names, rk in cells:
+        names = list(names)
+
+        def pick(grp, s):
+            return np.array([s[names.index(f"{grp}{i}")] for i in (1, 2, 3)])
+        rows.append(TableRow(model=lab, variant=var, config=cfg.label,
+                             sigma_g={h: pick("g", S[k]) for k, h in enumerate(hours)},
+                             sigma_beta={h: pick("beta", S[k]) for k, h in enumerate(hours)},
+                             sigma_dq={h: pick("dq", S[k]) for k, h in enumerate(hours)},
+                             rank=None if rk is None else rk.rank, n=len(names),
+                             g_estimable={} if rk is None else rk.g_estimable,
+                             null_space=() if rk is None else tuple(rk.null_space)))
+    return AidTable(rows=tuple(rows), hours=hours, sigma_f=float(exp.sensors.sig_f[0]), rank_dps=rank_dps,
+                    seconds=time.perf_counter() - t0)

@@ -1,0 +1,219 @@
+"""An independent strapdown mechanisation (``inu``, PyPI; a test-only peer) on a stationary IMU,
+against the linear predictions of the model variants.
+
+``inu`` integrates latitude, longitude, height, NED velocity and attitude on the WGS-84 ellipsoid
+with Somigliana gravity evaluated at its own computed position -- the ``computed`` mechanisation
+of :mod:`gravalign.simulation`.  The IMU's ideal outputs at rest come from inu's inverse
+mechanisation; one error at a time is then injected and inu's position and velocity errors are
+compared with ``H expm(F t) x0`` of each variant.  inu's error is the perturbed run minus the
+error-free run on the same samples (its inverse mechanisation is not exact to the last bit, and the
+unstable vertical channel would amplify that over hours).
+
+Mapping of states (inu: NED, body = NED at rest; this model: ox = ENU, ``T`` = NED -> ENU):
+
+* accelerometer bias b (body, m/s^2): measured minus true specific force -> ``f = T b``;
+* gyro bias b (body, rad/s): measured minus true rate -> ``v = T b``;
+* initial attitude error: inu starts from rpy0 while the truth is level and north; the computed
+  frame is C = T Ĉ^n_b T^T (Ĉ^n_b = rpy_to_dcm(rpy0)^T), so ``beta0 = rotvec(C)``.  inu starts
+  with its position and velocity right, so this model's dq0, dp0 (errors in the *computed* axes)
+  are those that make J^q(0) = J^p(0) = 0: ``dq0 = Q beta0``, ``dp0 = -c W beta0`` (c the variant's
+  sign of W beta in J^p);
+* position error (E, N, U) = (dlon (N_e + h) cos(lat), dlat (M_e + h), dh) <-> J^q = q^ - q;
+* velocity error T vne <-> J^p - w x J^q (ground velocity p - w x q).
+
+The spherical model is matched to inu's site: radius sqrt(M_e N_e), GM = g_Somigliana R^2.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg
+
+from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
+from gravalign._model import continuous_model
+from gravalign._params import Experiment
+
+T_NED_ENU = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
+#: case -> (kind, value in inu's body axes NED); the component compared
+PEER_CASES = {"tilt": ("rpy", (2e-5, 0.0, 0.0)), "accelerometer bias": ("f", (1e-5, 0.0, 0.0)),
+              "gyro bias": ("w", (0.0, 5e-9, 0.0))}
+
+
+def _radii(lat):
+    import inu
+    s2 = np.sin(lat) ** 2
+    M = inu.A_E * (1 - inu.E2) / (1 - inu.E2 * s2) ** 1.5
+    N = inu.A_E / np.sqrt(1 - inu.E2 * s2)
+    return M, N
+
+
+def matched_experiment(latitude: float = 45.0) -> Experiment:
+    """The spherical model matched to inu's ellipsoid at a latitude (deg).
+
+    Parameters
+    ----------
+    latitude : float
+        deg.
+
+    Returns
+    -------
+    Experiment
+        The paper's experiment with radius sqrt(M N) (m), inu's Earth rate (rad/s) and GM
+        (m^3/s^2) giving inu's Somigliana gravity there.
+    """
+    import inu
+    lat = np.radians(latitude)
+    M, N = _radii(lat)
+    R = float(np.sqrt(M * N))
+    g = float(np.linalg.norm(inu.somigliana(np.array([lat, 0.0, 0.0]))))
+    return Experiment.paper(latitude=latitude, radius=R, earth_rate=float(inu.W_EI), gm=g * R ** 2)
+
+
+@dataclass(frozen=True)
+class PeerComparison:
+    """inu's errors and the linear predictions (ENU, SI).
+
+    Attributes
+    ----------
+    t : (K,) array
+        Times, s.
+    cases : tuple of str
+        Keys of ``PEER_CASES``.
+    peer_dq, peer_dv : dict
+        Case -> (K, 3) inu position / velocity errors, m, m/s.
+    linear_dq, linear_dv : dict
+        Case -> {variant: (K, 3)}, m, m/s.
+    rel_error : dict
+        Case -> {variant: max ``|linear - inu|`` / max ``|inu|``} (horizontal position).
+    rel_error_v : dict
+        The same for the horizontal velocity.
+    component : dict
+        Case -> index of the horizontal component driven most.
+    x0 : dict
+        Case -> the 18-vector of the mapped error, SI.
+    """
+
+    t: np.ndarray
+    cases: tuple
+    peer_dq: dict
+    peer_dv: dict
+    linear_dq: dict
+    linear_dv: dict
+    rel_error: dict
+    rel_error_v: dict
+    component: dict
+    x0: dict
+
+    def markdown(self) -> str:
+        """Largest horizontal position / velocity error relative to inu's, per case and variant.
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        vs = list(next(iter(self.rel_error.values())))
+        out = ["| error injected | " + " | ".join(f"`{v}`: δq, δv" for v in vs) + " |", "|" + "---|" * (len(vs) + 1)]
+        for c in self.cases:
+            out.append(f"| {c} | " + " | ".join(f"{self.rel_error[c][v]:.2g}, {self.rel_error_v[c][v]:.2g}" for v in vs)
+                       + " |")
+        return "\n".join(out)
+
+
+def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, every: int = 60,
+                   variants=("derived", "derived-gradient", "derived-tilt"), cases=tuple(PEER_CASES),
+                   height_aided: bool = False) -> PeerComparison:
+    """Run inu with each single error for ``hours`` and compare (see the module docstring).
+
+    ``height_aided`` gives inu the true height (its ``hae_t`` override) and compares with the 2D
+    models (dq3, dp3, g3, f3 deleted: a vertical channel held by an external height); otherwise the
+    3D models, whose unstable vertical channel (e^(sqrt(2) w_s t)) amplifies every difference of
+    the vertical forcing, e.g. the latitude dependence of inu's normal gravity that the central
+    field of this model lacks.
+
+    Parameters
+    ----------
+    hours : float
+        Horizon, h.
+    latitude : float
+        deg.
+    dt : float
+        inu's step, s.
+    every : int
+        Keep every ``every``-th sample.
+    variants : sequence of str
+        Linear model variants compared.
+    cases : sequence of str
+        Keys of ``PEER_CASES`` (the single errors injected).
+    height_aided : bool
+        True height given to inu, 2D models.
+
+    Returns
+    -------
+    PeerComparison
+        (K, 3) errors per case, K = samples kept.
+    """
+    import inu
+    import r3f
+    from scipy.spatial.transform import Rotation
+
+    lat = np.radians(latitude)
+    K = int(round(hours * 3600 / dt)) + 1
+    llh = np.tile([lat, 0.0, 0.0], (K, 1))
+    rpy = np.zeros((K, 3))
+    fb, wb = inu.mech_inv(llh, rpy, dt)
+    exp = matched_experiment(latitude)
+    M, N = _radii(lat)
+    w = fixed_base_vectors(exp)[0]
+    dims = 2 if height_aided else 3
+    models = {v: continuous_model(exp, variant=v, dims=dims) for v in variants}
+    hae = np.zeros(K) if height_aided else None
+    q, p = fixed_base_vectors(exp)[1:]
+    Q, W = skew(q), skew(skew(q) @ w)
+    base_llh, base_vne, _ = inu.mech(fb, wb, llh[0], np.zeros(3), np.zeros(3), dt, hae_t=hae,
+                                   show_progress=False)
+    idx = np.arange(0, K, every)
+    t = idx * dt
+    out = {k: {} for k in ("pdq", "pdv", "ldq", "ldv", "rel", "relv", "comp", "x0")}
+    for case in cases:
+        kind, val = PEER_CASES[case]
+        val = np.array(val, dtype=float)
+        x0 = np.zeros(18)
+        f, wv, rpy0 = fb.copy(), wb.copy(), np.zeros(3)
+        if kind == "f":
+            f = f + val
+            x0[15:18] = T_NED_ENU @ val
+        elif kind == "w":
+            wv = wv + val
+            x0[12:15] = T_NED_ENU @ val
+        else:
+            rpy0 = val
+            Cn = r3f.rpy_to_dcm(rpy0).T                       # computed body -> NED
+            x0[6:9] = Rotation.from_matrix(T_NED_ENU @ Cn @ T_NED_ENU.T).as_rotvec()
+        llh_t, vne_t, _ = inu.mech(f, wv, llh[0], np.zeros(3), rpy0, dt, hae_t=hae, show_progress=False)
+        d = llh_t[idx] - base_llh[idx]
+        pdq = np.column_stack([d[:, 1] * N * np.cos(lat), d[:, 0] * M, d[:, 2]])
+        pdv = (vne_t[idx] - base_vne[idx]) @ T_NED_ENU.T
+        ldq, ldv, rel, relv = {}, {}, {}, {}
+        for v, m in models.items():
+            xv = x0.copy()
+            if kind == "rpy":
+                xv[0:3] = Q @ x0[6:9]
+                xv[3:6] = -m.variant.jp_beta_sign * (W @ x0[6:9])
+            keep = [i for i, nm in enumerate(STATE_NAMES_3D) if nm in m.state_names]
+            J = np.array([m.H @ scipy.linalg.expm(m.F * tt) @ xv[keep] for tt in t])
+            if dims == 2:                                  # (Jq1, Jq2, Jp1, Jp2) -> 3-vectors, up = 0
+                z = np.zeros((len(t), 1))
+                J = np.hstack([J[:, :2], z, J[:, 2:4], z])
+            ldq[v] = J[:, :3]
+            ldv[v] = J[:, 3:] - J[:, :3] @ skew(w).T
+            rel[v] = float(np.abs(ldq[v][:, :2] - pdq[:, :2]).max() / np.abs(pdq[:, :2]).max())
+            relv[v] = float(np.abs(ldv[v][:, :2] - pdv[:, :2]).max() / np.abs(pdv[:, :2]).max())
+        out["pdq"][case], out["pdv"][case], out["ldq"][case], out["ldv"][case] = pdq, pdv, ldq, ldv
+        out["rel"][case], out["relv"][case] = rel, relv
+        out["comp"][case] = int(np.argmax(np.abs(pdq[:, :2]).max(axis=0)))
+        out["x0"][case] = x0
+    return PeerComparison(t=t, cases=tuple(cases), peer_dq=out["pdq"], peer_dv=out["pdv"], linear_dq=out["ldq"],
+                          linear_dv=out["ldv"], rel_error=out["rel"],
+                          rel_error_v=out["relv"], component=out["comp"], x0=out["x0"])

@@ -1,0 +1,170 @@
+"""The real-INS chapter against the nonlinear simulator.
+
+* :func:`realisability` -- which gravity mechanisation a real INS can implement and which model
+  variant its flow map matches;
+* :func:`aided_truth` -- one filter run of :func:`gravalign.realins.run_config` against the
+  nonlinear simulator, aided and turned (the cases are :data:`gravalign.realins.TRUTH_CASES`).
+
+:mod:`gravalign.realins` re-exports both; this module imports it only inside :func:`aided_truth`.
+
+Units: SI.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from gravalign._model import continuous_model
+from gravalign._params import Experiment
+from gravalign._prior import Prior
+from gravalign.aids import check_aids
+from gravalign.experiments import KalmanResult
+from gravalign.kalman import filter_data
+from gravalign.realins._configs import run_config
+from gravalign.rotation import parse_rotation
+from gravalign.simulation import (
+    GRAVITY_MODES,
+    REALISABLE,
+    REFERENCE_ERRORS,
+    _x0,
+    flow_jacobian,
+    markov_sensor_errors,
+    simulate,
+)
+
+if TYPE_CHECKING:
+    from gravalign.realins._configs import AidConfig
+
+
+
+@dataclass(frozen=True)
+class Realisability:
+    """Flow-map check of each gravity mechanisation against each variant.
+
+    Attributes
+    ----------
+    modes : tuple of str
+        Gravity mechanisations of the simulator.
+    variants : tuple of str
+        Linear model variants compared.
+    error : (len(modes), len(variants)) array
+        max ``|A_sim - expm(F tau)|`` / max ``|expm(F tau)|`` over the column-scaled flow
+        Jacobians.
+    realisable : dict
+        mode -> bool (what the INS must know).
+    needs : dict
+        mode -> what it uses.
+    matched : dict
+        mode -> variant of smallest error.
+    tau : float
+        Flow-map horizon, s.
+    """
+
+    modes: tuple
+    variants: tuple
+    error: np.ndarray
+    realisable: dict
+    needs: dict
+    matched: dict
+    tau: float
+
+    def markdown(self) -> str:
+        """One line per mechanisation: what it needs, realisable, flow-map error per variant.
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        head = ["mechanisation", "uses", "realisable"] + [f"vs `{v}`" for v in self.variants] + ["matches"]
+        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        for i, m in enumerate(self.modes):
+            out.append("| " + " | ".join([f"`{m}`", self.needs[m], "yes" if self.realisable[m] else "**no**"]
+                                         + [f"{e:.1e}" for e in self.error[i]] + [f"`{self.matched[m]}`"]) + " |")
+        return "\n".join(out)
+
+
+def realisability(exp: Experiment | None = None, tau: float = 300.0,
+                  variants=("derived", "derived-gradient", "derived-tilt")) -> Realisability:
+    """Which linear model each gravity mechanisation of the simulator follows (flow map over tau).
+
+    Parameters
+    ----------
+    exp : Experiment, optional
+        Default :meth:`Experiment.paper`.
+    tau : float
+        Flow-map horizon, s.
+    variants : sequence of str
+        Linear model variants compared.
+
+    Returns
+    -------
+    Realisability
+        Errors (len(modes), len(variants)) and the matched variant of each mechanisation.
+    """
+    import scipy.linalg
+
+    exp = exp or Experiment.paper()
+    scale = np.abs(_x0(REFERENCE_ERRORS))
+    err = np.empty((len(GRAVITY_MODES), len(variants)))
+    for i, mode in enumerate(GRAVITY_MODES):
+        A, _ = flow_jacobian(exp, tau, gravity=mode)
+        for j, v in enumerate(variants):
+            Phi = scipy.linalg.expm(continuous_model(exp, variant=v, dims=3).F * tau)
+            Ds = (A - Phi) * scale[None, :] / scale[:, None]
+            err[i, j] = np.abs(Ds).max() / np.abs(Phi * scale[None, :] / scale[:, None]).max()
+    needs = {"true-position": "G0(C q): the true position in its own axes -- needs the unknown attitude C",
+             "computed": "G0(q^): its own computed position",
+             "constant": "G0(q_GNSS): the GNSS position, taken as a vector in its own axes"}
+    return Realisability(modes=GRAVITY_MODES, variants=tuple(variants), error=err, realisable=dict(REALISABLE),
+                         needs=needs, matched={m: variants[int(np.argmin(err[i]))] for i, m in enumerate(GRAVITY_MODES)},
+                         tau=float(tau))
+
+
+def aided_truth(exp: Experiment, variant: str, gravity: str, config: AidConfig, hours: float = 6.0,
+                seed: int = 21, prior=None):
+    """The filter of ``variant`` with ``config`` against the nonlinear simulator (``gravity``).
+
+    Initial errors, aid biases, Markov sensor errors and GNSS / aid noise are seeded (seed, seed+1,
+    seed+2); the IMU turns by ``config.rotation`` in the simulator too.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site, sensors, step h.
+    variant : str
+        Model variant of the filter.
+    gravity : str
+        Gravity mechanisation of the simulator (:data:`gravalign.simulation.GRAVITY_MODES`).
+    config : AidConfig
+        Rotation and aids.
+    hours : float
+        Horizon, h.
+    seed : int
+        Seed of the initial errors (seed + 1: sensors, seed + 2: noise).
+    prior : Prior, optional
+        Default ``Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)``.
+
+    Returns
+    -------
+    KalmanResult
+        Truth, estimates, errors and sigmas, (K+1, n), SI.
+    """
+    prior = prior or Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)
+    m, P0, run = run_config(exp, variant, config, hours, prior, keep=True)
+    rng = np.random.default_rng(seed)
+    x0 = np.sqrt(np.diag(P0)) * rng.standard_normal(len(P0))
+    names = list(m.state_names)
+    steps = len(run.gains)
+    sens = markov_sensor_errors(exp, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
+    bias = {nm: x0[k] for k, nm in enumerate(names) if k >= 18}
+    rot = parse_rotation(config.rotation)
+    sim = simulate(exp.replace(dims=3), steps * exp.h, dq0=x0[:3], dp0=x0[3:6], beta0=x0[6:9], g=x0[9:12],
+                   sensors=sens, gravity=gravity, seed=seed + 2, orientation=None if rot.kind == "none" else rot,
+                   aids=check_aids(config.aids), aid_bias=bias)
+    x = np.hstack([sim.x, np.tile([bias[nm] for nm in names[18:]], (len(sim.t), 1))])
+    xh = filter_data(m, run, sim.residuals(3))
+    return KalmanResult(t=run.t, x=x, x_hat=xh, err=xh - x, sigma=run.sigma, state_names=tuple(names), exp=exp,
+                        prior=prior, seed=seed, truth="nonlinear", gravity=gravity, run=run, simulation=sim)

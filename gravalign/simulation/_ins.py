@@ -1,0 +1,277 @@
+"""A nonlinear simulator of the INS on a fixed base, with GNSS residuals.
+
+Frames and conventions (the chapter "Deriving the error model" has the table):
+
+* ``ox`` -- true geographic frame, rotating with ``w = (0, u cos phi, u sin phi)``; the base
+  sits at ``q = (0, 0, R)`` with absolute velocity ``p = w x q``; the true specific force is
+  ``F = -G_true - Omega p`` (so that eq. (1) gives p' = 0).
+* ``ou`` -- instrument (platform) frame.  It is commanded to turn at ``w`` but turns at
+  ``w - v`` (gyro error ``v``, sign as in the paper's beta' = Omega beta + v).  ``C`` maps
+  ox components to ou components (``x^u = C x``); ``C = expm([beta x])`` defines the small
+  angle ``beta`` of eq. (3).  Then ``C' = (Omega + [v x]) C - C Omega`` exactly.
+* The INS integrates eq. (1) in ou with the known ``Omega``:
+  ``q^' = Omega q^ + p^``, ``p^' = Omega p^ + G^ + F^``, with accelerometers
+  ``F^ = C F + f``.  Errors ``dq = q^ - C q``, ``dp = p^ - C p`` (computed minus true, in ou).
+* Gravity ``G_true = G0(q) - g`` with ``G0(r) = -GM r / |r|^3``: ``g`` is the error of the
+  INS's gravity model, eq. (5) ``dG = g`` (a physical anomaly Delta = true - model is
+  ``g = -Delta``).  What the INS uses for ``G^`` is the choice ``gravity``:
+
+  ``"true-position"``   G^ = G0(C q), the field at the true position in its own axes: the
+                          idealisation behind eq. (5) (no gradient, no tilt term);
+  ``"computed"``        G^ = G0(q^), at the INS's own computed position: gravity-gradient term;
+  ``"constant"``        G^ = G0(q) as a fixed vector in ou: tilt term G0 x beta.
+
+* IMU rotation (``orientation``, a :class:`~gravalign.rotation.RotationSchedule` or any callable
+  t -> M): the sensor errors v(t), f(t) are given in the instrument axes and enter as M v, M f
+  (each RK4 step uses the orientation held at its start; a dwell is a multiple of h).  The sensor errors
+  themselves (:class:`SensorErrors`, :func:`markov_sensor_errors`) are in :mod:`gravalign.simulation`.
+* Aids (``aids``, :mod:`gravalign.aids`): an attitude reference returns J^a = beta + b + eps^a
+  (beta the exact rotation vector of C, b the bias ``aid_bias``), an azimuth reference its third
+  component; they are appended to the residuals after (J^q, J^p).
+* Which mechanisation a real INS can implement: it knows q^ and its own axes, not C.  ``computed``
+  is realisable; so is ``constant`` (it is gravity from the GNSS position q, taken as a vector in
+  the INS axes); ``true-position`` needs C and is not (see :data:`REALISABLE`).
+* GNSS gives ``q_gnss = q + n`` (noise ``n``, so ``eps^q = -n`` in eq. (4)); on a fixed base
+  it implies ``p_gnss = w x q_gnss``.  Residuals ``J^q = q^ - q_gnss``, ``J^p = p^ - p_gnss``.
+
+Integration.  The default form integrates (dq, dp, C) with the algebraically exact
+difference equations
+
+    dq' = Omega dq + dp + (C q) x v
+    dp' = Omega dp + (C p) x v + G^ - C G_true + f
+    C'  = (Omega + [v x]) C - C Omega
+
+obtained from the INS equations by subtracting the truth without any approximation (the
+fixed-base identities q' = Omega q + p = 0 and F = -G_true - Omega p cancel exactly).  Its
+error-free run is zero to the last bit.  ``form="physical"`` integrates q^, p^, C as the INS
+does (it carries |q| = 6.4e6 m and |G| = 9.8 m/s^2 through every step); it agrees with the
+difference form to round-off, about 1e-12 of the residuals (measured: 8e-7 m on residuals of
+6e5 m after a day with the reference errors of :mod:`gravalign.simulation`), and is kept as
+the independent check of the difference form (``tests/test_simulation.py``).
+Both use classical RK4 with a fixed step
+``dt``: global error O(dt^4); for dt = 5 s and the rates of this problem (u, and the Schuler
+rate 1.2e-3 rad/s where a variant has it) the step error is below 1e-9 of the solution.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
+from gravalign._params import Experiment
+from gravalign.aids import check_aids
+from gravalign.simulation._sensor_errors import SensorErrors, _vec3
+from gravalign.validation import check_finite, check_positive
+
+GRAVITY_MODES = ("true-position", "computed", "constant")
+#: the model variant whose linearisation each gravity mode should reproduce
+VARIANT_OF_GRAVITY = {"true-position": "derived", "computed": "derived-gradient", "constant": "derived-tilt"}
+#: can an INS implement the mechanisation (it knows q^, the GNSS position and its own axes, not C)?
+REALISABLE = {"true-position": False, "computed": True, "constant": True}
+
+
+@dataclass
+class SimulationResult:
+    """Time series of a simulation (SI).
+
+    Attributes
+    ----------
+    t : (K+1,) array
+        Sampling instants t_k = k h, s.
+    x : (K+1, 18) array
+        The error state (dq, dp, beta, g, v, f) in the paper's order, SI.
+    J : (K+1, 6 + a) array
+        Residuals (J^q, J^p) with GNSS noise (m, m/s), then a aid rows (rad).
+    J_clean : (K+1, 6 + a) array
+        The same without noise.
+    state_names : tuple of str
+        The 18 state names.
+    gravity : str
+        Gravity mechanisation (one of ``GRAVITY_MODES``).
+    info : dict
+        Further run data.
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    J: np.ndarray
+    J_clean: np.ndarray
+    state_names: tuple
+    gravity: str
+    info: dict = field(default_factory=dict)
+
+    def residuals(self, dims: int = 3) -> np.ndarray:
+        """Residuals in the layout the filter of that dimension expects.
+
+        Parameters
+        ----------
+        dims : int
+            3 or 2 (2: Jq3, Jp3 dropped).
+
+        Returns
+        -------
+        (K+1, 6 + a) or (K+1, 4 + a) array
+            a the aid rows; SI.
+        """
+        return self.J if dims == 3 else self.J[:, [0, 1, 3, 4] + list(range(6, self.J.shape[1]))]
+
+
+def _central(gm, r):
+    return -gm * r / np.linalg.norm(r) ** 3
+
+
+def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0), dp0=(0, 0, 0),
+             beta0=(0, 0, 0), g=(0, 0, 0), sensors: SensorErrors | None = None, v0=(0, 0, 0), f0=(0, 0, 0),
+             gravity: str = "true-position", gnss_noise: bool = True, seed: int = 0, dt: float | None = None,
+             form: str = "error", orientation=None, aids=(), aid_bias=None) -> SimulationResult:
+    """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site, sensors (lam for the default decaying errors), gnss sigma.
+    T : float
+        Horizon, s (>= h).
+    h : float
+        Sampling step of the output and of the residuals, s (default exp.h).
+    dq0, dp0 : 3-vectors
+        Initial position (m) and momentum (m/s) errors, in ou.
+    beta0 : 3-vector
+        Initial small angle, rad (C(0) = expm([beta0 x])).
+    g : 3-vector
+        Gravity-model error, m/s^2 (eq. (5); minus the physical anomaly).
+    sensors : SensorErrors
+        v(t), f(t); default: noise-free decay from v0, f0 (eq. (6)).
+    v0, f0 : 3-vectors
+        Initial gyro (rad/s) and accelerometer (m/s^2) errors of the default decay.
+    gravity : str
+        One of GRAVITY_MODES (see module docstring).
+    gnss_noise : bool
+        Add eps^q ~ N(0, sigma_q^2) (seeded) to the residuals.
+    seed : int
+        Seed of the GNSS / aid noise.
+    dt : float
+        RK4 step, s (default min(h, 5 s), and it must divide h).
+    form : {"error", "physical"}
+        What is integrated.
+    orientation : RotationSchedule, callable t -> (3, 3), or None
+        IMU orientation (instrument axes -> ox); None: aligned.
+    aids : sequence of Aid or specs
+        Attitude / azimuth references appended to J.
+    aid_bias : dict, optional
+        Bias state name (e.g. "ba1") -> value, rad (default 0).
+
+    Returns
+    -------
+    SimulationResult
+        Feed ``result.residuals(dims)`` to :func:`gravalign.filter_data`.
+    """
+    if gravity not in GRAVITY_MODES:
+        raise ValueError(f"gravity must be one of {GRAVITY_MODES}, got {gravity!r}")
+    if form not in ("error", "physical"):
+        raise ValueError(f"form must be 'error' or 'physical', got {form!r}")
+    h = check_positive("h", exp.h if h is None else h)
+    T = check_finite("T", T)
+    if T < h:
+        raise ValueError(f"T must be >= h = {h} s (horizon shorter than one step), got {T}")
+    dt = min(h, 5.0) if dt is None else check_positive("dt", dt)
+    nsub = int(round(h / dt))
+    if nsub < 1 or abs(nsub * dt - h) > 1e-9 * h:
+        raise ValueError(f"dt must divide h = {h} s, got dt = {dt}")
+    dt = h / nsub
+    dq0, dp0, beta0, g = (_vec3(n, a) for n, a in (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g)))
+    sensors = sensors or SensorErrors.decaying(exp, v0, f0)
+    aids = check_aids(aids)
+    aid_bias = dict(aid_bias or {})
+    if orientation is None:
+        def orient(t):
+            return np.eye(3)
+    else:
+        orient = orientation.at if hasattr(orientation, "at") else orientation
+
+    w, q, p = fixed_base_vectors(exp)
+    Om = -skew(w)
+    gm = exp.site.gm
+    G_true = _central(gm, q) - g
+    F_true = -G_true - Om @ p
+
+    def G_hat(C, qhat):
+        if gravity == "true-position":
+            return _central(gm, C @ q)
+        if gravity == "computed":
+            return _central(gm, qhat)
+        return _central(gm, q)
+
+    if form == "error":
+        def rhs(t, y, M):
+            dq, dp, C = y[:3], y[3:6], y[6:].reshape(3, 3)
+            v, f = M @ sensors.v(t), M @ sensors.f(t)
+            Cq, Cp = C @ q, C @ p
+            ddq = Om @ dq + dp + np.cross(Cq, v)
+            ddp = Om @ dp + np.cross(Cp, v) + (G_hat(C, Cq + dq) - C @ G_true) + f
+            dC = (Om + skew(v)) @ C - C @ Om
+            return np.concatenate([ddq, ddp, dC.ravel()])
+        C0 = Rotation.from_rotvec(beta0).as_matrix()
+        y = np.concatenate([dq0, dp0, C0.ravel()])
+    else:
+        def rhs(t, y, M):
+            qh, ph, C = y[:3], y[3:6], y[6:].reshape(3, 3)
+            v, f = M @ sensors.v(t), M @ sensors.f(t)
+            Fh = C @ F_true + f
+            dqh = Om @ qh + ph
+            dph = Om @ ph + G_hat(C, qh) + Fh
+            dC = (Om + skew(v)) @ C - C @ Om
+            return np.concatenate([dqh, dph, dC.ravel()])
+        C0 = Rotation.from_rotvec(beta0).as_matrix()
+        y = np.concatenate([C0 @ q + dq0, C0 @ p + dp0, C0.ravel()])
+
+    K = int(np.floor(T / h + 1e-9))
+    ts = h * np.arange(K + 1)
+    X = np.empty((K + 1, 18))
+    na = sum(len(a.components) for a in aids)
+    Jc = np.empty((K + 1, 6 + na))
+
+    def record(k, t, y):
+        C = y[6:].reshape(3, 3)
+        if form == "error":
+            dq, dp = y[:3], y[3:6]
+        else:
+            dq, dp = y[:3] - C @ q, y[3:6] - C @ p
+        beta = Rotation.from_matrix(C).as_rotvec()
+        X[k] = np.concatenate([dq, dp, beta, g, sensors.v(t), sensors.f(t)])
+        # J^q = q^ - q, J^p = p^ - w x q, computed without forming q^ (round-off free)
+        Jc[k, :3] = dq + (C - np.eye(3)) @ q
+        Jc[k, 3:6] = dp + (C - np.eye(3)) @ p
+        r = 6
+        for a in aids:
+            for i, nm in zip(a.components, a.meas_names):
+                Jc[k, r] = beta[i] + aid_bias.get(("ba" if a.kind == "attitude" else "bz") + nm[-1], 0.0)
+                r += 1
+
+    record(0, 0.0, y)
+    t = 0.0
+    for k in range(1, K + 1):
+        for _ in range(nsub):
+            M = orient(t)
+            k1 = rhs(t, y, M)
+            k2 = rhs(t + dt / 2, y + dt / 2 * k1, M)
+            k3 = rhs(t + dt / 2, y + dt / 2 * k2, M)
+            k4 = rhs(t + dt, y + dt * k3, M)
+            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            t += dt
+        t = k * h
+        record(k, t, y)
+
+    J = Jc.copy()
+    if gnss_noise:
+        rng = np.random.default_rng(seed)
+        n = rng.standard_normal((K + 1, 3)) * np.array(exp.gnss.sigma_q)
+        J[:, :3] -= n                         # q_gnss = q + n
+        J[:, 3:6] -= n @ skew(w).T            # p_gnss = w x q_gnss
+        if na:
+            J[:, 6:] += rng.standard_normal((K + 1, na)) * np.array(
+                [a.sigma for a in aids for _ in a.components])
+    return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity,
+                            info={"dt": dt, "form": form, "integrator": "RK4, fixed step"})

@@ -1,0 +1,203 @@
+"""The package's architecture, checked: lint clean, no import cycle, every public name at one path,
+a wheel that installs and imports.
+
+The rules (README, "Where things go"): a subpackage's ``__init__`` is its one public face and the only
+module that imports names to export them; private parts are ``_name.py``; no import cycle, counting the
+imports inside functions too (so none can hide a cycle); every function and class of the public API is
+listed in the ``__all__`` of exactly one public module.
+"""
+from __future__ import annotations
+
+import ast
+import importlib
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+import types
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+PKG = ROOT / "gravalign"
+
+
+def _module_name(path: pathlib.Path) -> str:
+    parts = list(path.relative_to(ROOT).with_suffix("").parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+MODULES = {_module_name(p): p for p in sorted(PKG.rglob("*.py")) if p.name != "__main__.py"}
+PACKAGES = {m for m, p in MODULES.items() if p.name == "__init__.py"}
+
+
+def _is_public(mod: str) -> bool:
+    return not any(part.startswith("_") for part in mod.split("."))
+
+
+def import_graph() -> dict[str, set[str]]:
+    """module -> the package modules it imports anywhere in its text (top level or in a function)."""
+    graph = {}
+    for mod, path in MODULES.items():
+        deps = set()
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                raise AssertionError(f"{mod}: relative import at line {node.lineno} (the package uses absolute ones)")
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.split(".")[0] == "gravalign":
+                deps.add(node.module)
+                deps.update(f"{node.module}.{a.name}" for a in node.names if f"{node.module}.{a.name}" in MODULES)
+            elif isinstance(node, ast.Import):
+                deps.update(a.name for a in node.names if a.name.split(".")[0] == "gravalign")
+        graph[mod] = {d for d in deps if d in MODULES and d != mod}
+    return graph
+
+
+def find_cycle(graph: dict[str, set[str]]) -> list[str] | None:
+    """One cycle of the directed graph (a list of nodes, first = last), or None (iterative DFS)."""
+    state = {}
+    for start in graph:
+        if state.get(start):
+            continue
+        stack = [(start, iter(sorted(graph[start])))]
+        path = [start]
+        state[start] = 1
+        while stack:
+            node, it = stack[-1]
+            nxt = next(it, None)
+            if nxt is None:
+                state[node] = 2
+                stack.pop()
+                path.pop()
+            elif state.get(nxt) == 1:
+                return path[path.index(nxt):] + [nxt]
+            elif not state.get(nxt):
+                state[nxt] = 1
+                stack.append((nxt, iter(sorted(graph.get(nxt, ())))))
+                path.append(nxt)
+    return None
+
+
+def test_cycle_finder_finds_a_planted_cycle():
+    assert find_cycle({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": set()}) == ["a", "b", "c", "a"]
+    assert find_cycle({"a": {"b"}, "b": set(), "c": {"a", "b"}}) is None
+
+
+def test_no_import_cycle_not_even_inside_functions():
+    cycle = find_cycle(import_graph())
+    assert cycle is None, "import cycle: " + " -> ".join(cycle)
+
+
+def test_ruff_lint_clean():
+    """pyflakes (unused imports: re-exports outside an __init__) and import order, as pyproject.toml sets."""
+    ruff = shutil.which("ruff", path=str(pathlib.Path(sys.executable).parent)) or shutil.which("ruff")
+    assert ruff, "ruff is pinned in requirements.txt"
+    r = subprocess.run([ruff, "check", "--no-cache", "gravalign", "tests", "tests_browser", "bench", "conftest.py"],
+                       cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+
+
+def test_ruff_refuses_a_re_export_outside_an_init(tmp_path):
+    """The lint rule itself: an imported, unused name in a plain module fails; in an __init__ it passes."""
+    ruff = shutil.which("ruff", path=str(pathlib.Path(sys.executable).parent)) or shutil.which("ruff")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "__init__.py").write_text("from pkg.mod import f\n")
+    (tmp_path / "pkg" / "mod.py").write_text("from math import pi\n\n\ndef f():\n    return 1\n")
+    shutil.copy(ROOT / "pyproject.toml", tmp_path / "pyproject.toml")
+    r = subprocess.run([ruff, "check", "--no-cache", "pkg"], cwd=tmp_path, capture_output=True, text=True)
+    assert r.returncode == 1 and "pkg/mod.py" in r.stdout and "F401" in r.stdout and "__init__" not in r.stdout
+
+
+def _public_modules():
+    return [m for m in MODULES if _is_public(m)]
+
+
+def test_every_public_module_declares_its_names():
+    for mod in _public_modules():
+        m = importlib.import_module(mod)
+        assert hasattr(m, "__all__"), f"{mod} has no __all__"
+        for name in m.__all__:
+            assert hasattr(m, name), f"{mod}.__all__ lists {name!r}, which it does not have"
+
+
+def test_every_public_function_and_class_has_one_path():
+    """No function or class is listed in the __all__ of two public modules, and a plain (non-package)
+    public module lists only what it defines itself."""
+    seen = {}
+    for mod in _public_modules():
+        m = importlib.import_module(mod)
+        for name in m.__all__:
+            obj = getattr(m, name)
+            if isinstance(obj, types.ModuleType) or not callable(obj):
+                continue
+            if mod not in PACKAGES:
+                assert getattr(obj, "__module__", mod) == mod, f"{mod} re-exports {name} from {obj.__module__}"
+            key = id(obj)
+            assert key not in seen, f"{name} is reachable as {seen[key]} and as {mod}.{name}"
+            seen[key] = f"{mod}.{name}"
+    assert len(seen) > 100
+
+
+def test_private_parts_are_imported_only_inside_their_own_package():
+    """A private module (``_name.py``) is imported only by modules of the package that owns it (the
+    top-level package's private core by any module of the package)."""
+    for mod, path in MODULES.items():
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("gravalign"):
+                for t in [node.module] + [f"{node.module}.{a.name}" for a in node.names]:
+                    tp = t.split(".")
+                    for i in range(1, len(tp)):
+                        if tp[i].startswith("_") and ".".join(tp[:i + 1]) in MODULES:
+                            owner = ".".join(tp[:i])
+                            assert mod == owner or mod.startswith(owner + "."), \
+                                f"{mod} imports {t}, a private part of {owner}"
+
+
+def test_one_home_for_each_unit():
+    """The conversion factors are written once, in gravalign.units (no 206264.8, no stray 1e-5 mGal)."""
+    import re
+    bad = []
+    for mod, path in MODULES.items():
+        if mod == "gravalign.units":
+            continue
+        text = path.read_text()
+        for pat in (r"206264", r"648_?000", r"pi\s*/\s*180\s*/\s*3600", r"^\s*_?MGAL\s*=", r"^\s*_?ARCSEC\s*="):
+            if re.search(pat, text, flags=re.M):
+                bad.append((mod, pat))
+    assert not bad, bad
+
+
+@pytest.mark.skipif(os.environ.get("GRAVALIGN_SKIP_WHEEL") == "1", reason="GRAVALIGN_SKIP_WHEEL=1")
+def test_the_built_wheel_installs_and_imports_every_module(tmp_path):
+    """Build the wheel, install it (with its declared dependencies) in a fresh venv, import every module
+    there, from a directory that is not the repository."""
+    wheels = tmp_path / "wheels"
+    r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
+                        "-w", str(wheels), str(ROOT)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    (whl,) = wheels.glob("gravalign-*.whl")
+    import zipfile
+    names = zipfile.ZipFile(whl).namelist()
+    for mod, path in MODULES.items():
+        assert str(path.relative_to(ROOT)) in names, f"{path.relative_to(ROOT)} missing from the wheel"
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py = venv / "bin" / "python"
+    r = subprocess.run([str(py), "-m", "pip", "install", "-q", str(whl)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr[-3000:]
+    code = ("import importlib, gravalign, pathlib; mods = %r\n"
+            "for m in mods: importlib.import_module(m)\n"
+            "print(pathlib.Path(gravalign.__file__).resolve())" % sorted(MODULES))
+    r = subprocess.run([str(py), "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                       env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    assert r.returncode == 0, r.stderr[-3000:]
+    assert str(venv.resolve()) in r.stdout, r.stdout
+
+
+def test_import_gravalign_loads_no_heavy_library():
+    code = ("import sys, gravalign; heavy = [m for m in ('matplotlib', 'sympy', 'plotly', 'ipywidgets', 'scipy.optimize')"
+            " if m in sys.modules]; print(heavy)")
+    r = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
+    assert r.returncode == 0 and r.stdout.strip() == "[]", r.stdout + r.stderr
