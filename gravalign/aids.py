@@ -31,9 +31,38 @@ from gravalign._prior import Prior
 from gravalign.units import ARCSEC
 from gravalign.validation import check_choice, check_range
 
-__all__ = ["ARCSEC", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
+__all__ = ["AidKind", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
 
-AID_KINDS = ("attitude", "azimuth")
+
+
+@dataclass(frozen=True)
+class AidKind:
+    """One kind of aid: a row of :data:`AID_KINDS`.
+
+    Attributes
+    ----------
+    name : str
+        What a spec starts with (``attitude:...``).
+    components : tuple of int
+        Indices (0-based) of the beta components of eq. (3) it measures.
+    meas_prefix, bias_prefix : str
+        Prefixes of its measurement names (``Ja1``) and bias-state names (``ba1``).
+    description : str
+        One line for help texts.
+    """
+
+    name: str
+    components: tuple
+    meas_prefix: str
+    bias_prefix: str
+    description: str
+
+
+#: the aid kinds, one row each: a new kind of attitude-type reference is one more row
+AID_KINDS = {
+    "attitude": AidKind("attitude", (0, 1, 2), "Ja", "ba", "star tracker / attitude reference: beta1..beta3"),
+    "azimuth": AidKind("azimuth", (2,), "Jz", "bz", "azimuth reference (gyrocompass, optical): beta3"),
+}
 AID_GRAMMAR = ("'attitude:SIGMA' or 'attitude:SIGMA:bias=BIAS' or 'azimuth:SIGMA[:bias=BIAS]', "
                "SIGMA and BIAS a positive number with unit arcsec or rad, e.g. 'attitude:1arcsec:bias=5arcsec'")
 _UNITS = {"arcsec": ARCSEC, "rad": 1.0}
@@ -67,7 +96,7 @@ class Aid:
     bias: float = 0.0
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "kind", check_choice("aid kind", self.kind, AID_KINDS))
+        object.__setattr__(self, "kind", check_choice("aid kind", self.kind, tuple(AID_KINDS)))
         # 1e-12 rad (2e-7 arcsec) to 1 rad: beyond, the aided filter's S leaves float64's range
         # (1e300 overflowed, 1e-300 gave round-off as information)
         object.__setattr__(self, "sigma", check_range("aid sigma", self.sigma, 1e-12, 1.0))
@@ -76,21 +105,19 @@ class Aid:
     @property
     def components(self) -> tuple:
         """Indices (0-based) of the beta components it measures."""
-        return (0, 1, 2) if self.kind == "attitude" else (2,)
+        return AID_KINDS[self.kind].components
 
     @property
     def meas_names(self) -> tuple:
         """Names of its measurements (``Ja1..Ja3`` or ``Jz3``)."""
-        p = "Ja" if self.kind == "attitude" else "Jz"
-        return tuple(f"{p}{i + 1}" for i in self.components)
+        return tuple(f"{AID_KINDS[self.kind].meas_prefix}{i + 1}" for i in self.components)
 
     @property
     def bias_names(self) -> tuple:
-        """Names of its bias states (empty without a bias)."""
+        """Names of its bias states (empty without a bias), one per measured component."""
         if self.bias == 0:
             return ()
-        p = "ba" if self.kind == "attitude" else "bz"
-        return tuple(f"{p}{i + 1}" for i in self.components)
+        return tuple(f"{AID_KINDS[self.kind].bias_prefix}{i + 1}" for i in self.components)
 
     @property
     def label(self) -> str:

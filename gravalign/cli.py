@@ -3,8 +3,9 @@
 This module owns the command line: each subcommand parses its options and calls plain library
 functions; no library module imports it.  Every subcommand accepts ``--latitude`` (deg),
 ``--radius`` (m), ``--earth-rate`` (rad/s), ``--variant`` and ``--dims``.  Bad values exit with
-status 2 and a message naming the parameter.  ``--json`` output is strict JSON: a non-finite
-value (lg mu of a singular operator) is written as ``null``.  A reader that closes the output
+status 2 and a message naming the parameter.  The result is printed as a readable summary, or
+with ``--json`` as strict JSON (everything; a non-finite value, such as lg mu of a singular
+operator, is written as ``null``).  A reader that closes the output
 early (``python -m gravalign filter | head -c 100``) is not an error: the command stops
 quietly with status 141 (128 + SIGPIPE, as a shell reports a process killed by it).
 """
@@ -30,7 +31,8 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--earth-rate", type=float, default=EARTH_RATE, help="Earth rate u, rad/s, in [1e-7, 1e-3]")
     p.add_argument("--variant", default="paper", help="model variant (see `variants`)")
     p.add_argument("--dims", type=int, default=3, help="3 (18 states) or 2 (14 states)")
-    p.add_argument("--json", action="store_true", help="print JSON")
+    p.add_argument("--json", action="store_true",
+                   help="print the whole result as strict JSON (default: a readable summary)")
 
 
 def experiment_from_args(args, **extra) -> Experiment:
@@ -220,7 +222,8 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.command} ran out of memory; ask for a smaller run", file=sys.stderr)
         return 2
     try:
-        print(json.dumps(_finite_or_null(result), allow_nan=False))
+        clean = _finite_or_null(result)
+        print(json.dumps(clean, allow_nan=False) if args.json else "\n".join(_text(clean)))
         sys.stdout.flush()
     except BrokenPipeError:                         # the reader closed the pipe (| head): not an error
         _stdout_to_devnull()
@@ -258,3 +261,40 @@ def _finite_or_null(o):
     if isinstance(o, (list, tuple)):
         return [_finite_or_null(v) for v in o]
     return o
+
+
+def _scalar_text(v) -> str:
+    if v is None:
+        return "null"
+    if isinstance(v, float):
+        return f"{v:.6g}"
+    return str(v)
+
+
+def _text(o, indent: str = "") -> list[str]:
+    """A readable summary of a JSON-ready result: one ``key: value`` line per scalar, short lists in
+    one line, long lists and tables by their size and their last row (``--json`` prints everything)."""
+    lines = []
+    for k, v in o.items() if isinstance(o, dict) else enumerate(o):
+        if isinstance(v, dict):
+            lines.append(f"{indent}{k}:")
+            lines += _text(v, indent + "  ")
+        elif isinstance(v, list) and v and all(isinstance(r, list) for r in v):
+            last = ", ".join(_scalar_text(x) for x in v[-1][:12]) + (", ..." if len(v[-1]) > 12 else "")
+            lines.append(f"{indent}{k}: {len(v)} rows x {len(v[-1])}; last row: {last}")
+        elif isinstance(v, list) and len(v) > 12:
+            lines.append(f"{indent}{k}: {len(v)} values, {_scalar_text(v[0])} .. {_scalar_text(v[-1])}")
+        elif isinstance(v, list) and any(isinstance(x, dict) for x in v):
+            lines.append(f"{indent}{k}:")
+            for i, x in enumerate(v):
+                lines.append(f"{indent}  [{i}]")
+                lines += _text(x, indent + "    ") if isinstance(x, dict) else [f"{indent}    {_scalar_text(x)}"]
+        elif isinstance(v, list):
+            lines.append(f"{indent}{k}: " + ", ".join(_scalar_text(x) for x in v))
+        else:
+            lines.append(f"{indent}{k}: {_scalar_text(v)}")
+    if isinstance(o, dict) and isinstance(o.get("sigma"), list) and o["sigma"] and "state_names" in o:
+        t = o.get("t", [None])[-1]
+        lines.append(f"{indent}final sigma (SI)" + (f" at t = {_scalar_text(t)} s" if t is not None else "") + ":")
+        lines += [f"{indent}  {n}: {_scalar_text(x)}" for n, x in zip(o["state_names"], o["sigma"][-1])]
+    return lines

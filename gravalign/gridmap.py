@@ -10,7 +10,7 @@ import os
 from concurrent.futures import Executor, ProcessPoolExecutor
 from multiprocessing import get_all_start_methods, get_context
 
-__all__ = ["grid_map", "workers", "one_blas_thread", "start_method"]
+__all__ = ["grid_map", "shared_pool", "workers", "one_blas_thread", "start_method"]
 
 
 def workers() -> int:
@@ -74,13 +74,19 @@ def _worker_init() -> None:
     one_blas_thread()
 
 
-def _pool() -> ProcessPoolExecutor:
-    """One process pool per Python process, reused by every explorer.  Forked workers (POSIX):
+def shared_pool() -> ProcessPoolExecutor:
+    """One process pool per Python process, reused by every explorer, sweep and chapter.  Forked workers (POSIX):
     a script calling an explorer needs no ``if __name__ == "__main__"`` guard, and the workers
     start without re-importing the library; the work is numpy/flint, which fork safely.  Inside a
     Jupyter kernel the workers are spawned instead: a fork copies the kernel's ZMQ sockets and
     threads, and a forked child can leave the kernel's client waiting for a reply forever (seen
-    once in a book build: the kernel idle, the client waiting, no child left)."""
+    once in a book build: the kernel idle, the client waiting, no child left).
+
+    Returns
+    -------
+    concurrent.futures.ProcessPoolExecutor
+        :func:`workers` processes with one BLAS thread each; not to be shut down by its users.
+    """
     global _POOL
     if _POOL is None:
         ctx = get_context(start_method())
@@ -89,7 +95,7 @@ def _pool() -> ProcessPoolExecutor:
 
 
 def start_method() -> str:
-    """"spawn" inside a Jupyter kernel (see :func:`_pool`), else "fork" where the platform has it.
+    """"spawn" inside a Jupyter kernel (see :func:`shared_pool`), else "fork" where the platform has it.
 
     Returns
     -------
@@ -129,5 +135,5 @@ def grid_map(fn, points, executor: Executor | str | None = None) -> list:
     if executor == "serial":
         executor = None
     elif executor is None and workers() > 1 and len(jobs) >= 4:
-        executor = _pool()
+        executor = shared_pool()
     return list(executor.map(_call, jobs)) if executor is not None else [_call(j) for j in jobs]

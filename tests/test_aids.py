@@ -128,7 +128,7 @@ def test_horizontal_floor_from_attitude_averaging():
 
 
 def _cli(*args):
-    return subprocess.run([sys.executable, "-m", "gravalign", *args], capture_output=True, text=True, timeout=300)
+    return subprocess.run([sys.executable, "-m", "gravalign", *args, "--json"], capture_output=True, text=True, timeout=300)
 
 
 def test_cli_filter_with_aid_and_rotation():

@@ -9,7 +9,7 @@ import gravalign as ga
 
 
 def cli_json(*args):
-    r = subprocess.run([sys.executable, "-m", "gravalign", *args], capture_output=True, text=True, check=True)
+    r = subprocess.run([sys.executable, "-m", "gravalign", *args, "--json"], capture_output=True, text=True, check=True)
     return json.loads(r.stdout)
 
 
@@ -95,10 +95,10 @@ def test_runs_this_machine_cannot_do_are_refused_with_the_estimate(capsys, argv,
 
 
 def test_progress_is_shown_on_stderr_and_stdout_stays_json(capsys):
-    rc, out, err = run_main(capsys, "filter", "--hours", "2")
+    rc, out, err = run_main(capsys, "filter", "--hours", "2", "--json")
     assert rc == 0 and "filter cycle: 360/360" in err
     json.loads(out)
-    rc, out, err = run_main(capsys, "conditioning", "--N", "2:41")
+    rc, out, err = run_main(capsys, "conditioning", "--N", "2:41", "--json")
     assert rc == 0 and "conditioning N: 40/40" in err
     assert json.loads(out)["N"] == list(range(2, 42))
 
@@ -134,7 +134,7 @@ def test_filter_with_all_zero_prior_sigmas_runs_in_every_form(capsys):
     res = {}
     for form in ("sqrt", "mp50"):
         rc, out, err = run_main(capsys, "filter", "--hours", "1", "--form", form,
-                                "--sigma0", "dq=0,dp=0,beta=0,g=0,v=0,f=0")
+                                "--sigma0", "dq=0,dp=0,beta=0,g=0,v=0,f=0", "--json")
         assert rc == 0, err
         res[form] = np.array(json.loads(out)["sigma"], dtype=float)
     assert np.all(res["sqrt"] >= 0) and np.all(np.isfinite(res["sqrt"]))
@@ -180,7 +180,7 @@ def test_figures_passes_the_common_options_to_the_experiment(capsys, monkeypatch
 def test_a_reader_that_closes_stdout_early_gets_no_traceback():
     """``python -m gravalign filter ... | head -c 100``: the output (1.7 MB here) does not fit the
     pipe, the reader closes it after 100 bytes; the command stops quietly with 141."""
-    p = subprocess.Popen([sys.executable, "-m", "gravalign", "filter", "--hours", "24", "--every", "1"],
+    p = subprocess.Popen([sys.executable, "-m", "gravalign", "filter", "--hours", "24", "--every", "1", "--json"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     head = p.stdout.read(100)
     p.stdout.close()                             # as head -c 100 does
@@ -189,3 +189,14 @@ def test_a_reader_that_closes_stdout_early_gets_no_traceback():
     assert head.startswith(b'{"t": [0.0, 20.0')
     assert "Traceback" not in err and "BrokenPipeError" not in err and "Exception ignored" not in err, err
     assert rc == 141
+
+
+def test_json_flag_chooses_json_and_the_default_is_a_readable_summary(capsys):
+    rc, out, err = run_main(capsys, "filter", "--hours", "1")
+    assert rc == 0 and not out.lstrip().startswith("{")
+    assert "form: sqrt" in out and "final sigma (SI) at t = 3600 s:" in out
+    rc, js, err = run_main(capsys, "filter", "--hours", "1", "--json")
+    d = json.loads(js)
+    g2 = d["sigma"][-1][d["state_names"].index("g2")]
+    line = next(ln for ln in out.splitlines() if ln.strip().startswith("g2:"))
+    assert float(line.split(":")[1]) == pytest.approx(g2, rel=1e-5)     # the summary shows 6 digits

@@ -161,7 +161,7 @@ def test_control_validation_and_helpers():
 
 def test_worker_processes_use_one_blas_thread():
     from gravalign import gridmap
-    assert gridmap._pool().submit(gridmap.one_blas_thread).result() >= 1
+    assert gridmap.shared_pool().submit(gridmap.one_blas_thread).result() >= 1
     # grid_map keeps the order of the points, on the pool and serially
     pts = [dict(n=n) for n in (5, 3, 8, 1)]
     assert gridmap.grid_map(_square, pts) == gridmap.grid_map(_square, pts, "serial") == [25, 9, 64, 1]

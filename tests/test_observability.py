@@ -126,7 +126,8 @@ def test_paper_claim_proved_symbolically():
     """A maximal minor of the printed 3D model equals K cos^8(phi): rank 18 wherever cos != 0."""
     import sympy as sp
 
-    from gravalign.observability import _exact_krylov, latitude_minor
+    from gravalign.observability import latitude_minor
+    from gravalign.observability._exact import _exact_krylov
     e = ga.Experiment.paper()
     r = latitude_minor(e)
     assert r["rank"] == 18 and r["zeros_deg"] == [-90.0, 90.0]

@@ -7,7 +7,7 @@ Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``o
 """
 import importlib as _importlib
 
-_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "report")
+_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "real_ins", "report")
 
 
 def __getattr__(name: str):

@@ -28,8 +28,8 @@ from gravalign.simulation import (
     GRAVITY_MODES,
     REALISABLE,
     REFERENCE_ERRORS,
-    _x0,
     flow_jacobian,
+    linear_state,
     markov_sensor_errors,
     simulate,
 )
@@ -107,7 +107,7 @@ def realisability(exp: Experiment | None = None, tau: float = 300.0,
     import scipy.linalg
 
     exp = exp or Experiment.paper()
-    scale = np.abs(_x0(REFERENCE_ERRORS))
+    scale = np.abs(linear_state(None, **REFERENCE_ERRORS))
     err = np.empty((len(GRAVITY_MODES), len(variants)))
     for i, mode in enumerate(GRAVITY_MODES):
         A, _ = flow_jacobian(exp, tau, gravity=mode)

@@ -61,7 +61,7 @@ from scipy.spatial.transform import Rotation
 
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._params import Experiment
-from gravalign.aids import check_aids
+from gravalign.aids import AID_KINDS, check_aids
 from gravalign.simulation._sensor_errors import SensorErrors, _vec3
 from gravalign.validation import check_finite, check_positive
 
@@ -246,8 +246,8 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         Jc[k, 3:6] = dp + (C - np.eye(3)) @ p
         r = 6
         for a in aids:
-            for i, nm in zip(a.components, a.meas_names):
-                Jc[k, r] = beta[i] + aid_bias.get(("ba" if a.kind == "attitude" else "bz") + nm[-1], 0.0)
+            for i in a.components:
+                Jc[k, r] = beta[i] + aid_bias.get(f"{AID_KINDS[a.kind].bias_prefix}{i + 1}", 0.0)
                 r += 1
 
     record(0, 0.0, y)
