@@ -17,8 +17,6 @@ import subprocess
 import sys
 import types
 
-import pytest
-
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 PKG = ROOT / "gravalign"
 
@@ -124,8 +122,8 @@ def test_every_public_module_declares_its_names():
 
 def test_every_public_function_and_class_has_one_path():
     """No function or class is listed in the __all__ of two public modules, and a plain (non-package)
-    public module lists only what it defines itself."""
-    seen = {}
+    public module lists only what it defines itself; no two of them share a name."""
+    seen, by_name = {}, {}
     for mod in _public_modules():
         m = importlib.import_module(mod)
         for name in m.__all__:
@@ -137,6 +135,8 @@ def test_every_public_function_and_class_has_one_path():
             key = id(obj)
             assert key not in seen, f"{name} is reachable as {seen[key]} and as {mod}.{name}"
             seen[key] = f"{mod}.{name}"
+            assert name not in by_name, f"two functions or classes are called {name}: {by_name[name]}, {mod}.{name}"
+            by_name[name] = f"{mod}.{name}"
     assert len(seen) > 100
 
 
@@ -169,31 +169,70 @@ def test_one_home_for_each_unit():
     assert not bad, bad
 
 
-@pytest.mark.skipif(os.environ.get("GRAVALIGN_SKIP_WHEEL") == "1", reason="GRAVALIGN_SKIP_WHEEL=1")
+def _third_party_imports() -> tuple[set, set]:
+    """Top-level names of the non-stdlib modules the package imports: (at module level, in functions)."""
+    top, inner = set(), set()
+    for path in MODULES.values():
+        tree = ast.parse(path.read_text())
+        body = {id(n) for n in tree.body}
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                names = [a.name.split(".")[0] for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module.split(".")[0]]
+            else:
+                continue
+            for nm in names:
+                if nm != "gravalign" and nm not in sys.stdlib_module_names:
+                    (top if id(node) in body else inner).add(nm)
+    return top, inner
+
+
 def test_the_built_wheel_installs_and_imports_every_module(tmp_path):
-    """Build the wheel, install it (with its declared dependencies) in a fresh venv, import every module
-    there, from a directory that is not the repository."""
+    """Build the wheel; it holds every module; installed in a fresh venv (dependencies from this
+    environment, the package only from the wheel) every module imports, from outside the repository;
+    and what the modules import is what the package declares (module-level imports: the core
+    dependencies; imports inside functions: the core or an optional group)."""
+    import importlib.metadata as md
+    import re
+    import zipfile
     wheels = tmp_path / "wheels"
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
                         "-w", str(wheels), str(ROOT)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     (whl,) = wheels.glob("gravalign-*.whl")
-    import zipfile
-    names = zipfile.ZipFile(whl).namelist()
-    for mod, path in MODULES.items():
+    zf = zipfile.ZipFile(whl)
+    names = zf.namelist()
+    for path in MODULES.values():
         assert str(path.relative_to(ROOT)) in names, f"{path.relative_to(ROOT)} missing from the wheel"
+    meta = next(n for n in names if n.endswith(".dist-info/METADATA"))
+    requires = [ln.split(":", 1)[1].strip() for ln in zf.read(meta).decode().splitlines() if ln.startswith("Requires-Dist:")]
+    dist_of = md.packages_distributions()
+
+    def norm(x):
+        return re.sub(r"[-_.]+", "-", x).lower()
+    core = {norm(re.split(r"[ ;<>=!\[]", q)[0]) for q in requires if "extra ==" not in q}
+    extra = {norm(re.split(r"[ ;<>=!\[]", q)[0]) for q in requires if "extra ==" in q}
+    top, inner = _third_party_imports()
+    for mod in sorted(top | inner):
+        dists = {norm(d) for d in dist_of.get(mod, [mod])}
+        allowed = core if mod in top else core | extra
+        assert dists & allowed, f"gravalign imports {mod} ({'module level' if mod in top else 'in a function'}), " \
+                                f"from {sorted(dists)}: not declared in pyproject.toml ({sorted(allowed)})"
     venv = tmp_path / "venv"
-    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
-    py = venv / "bin" / "python"
-    r = subprocess.run([str(py), "-m", "pip", "install", "-q", str(whl)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr[-3000:]
-    code = ("import importlib, gravalign, pathlib; mods = %r\n"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", str(venv)], check=True)
+    site = next((venv / "lib").glob("python3*/site-packages"))
+    zf.extractall(site)                                   # what pip install --no-deps of a wheel does
+    here = [p for p in sys.path if p.endswith("site-packages")]
+    code = ("import importlib, pathlib, gravalign; mods = %r\n"
             "for m in mods: importlib.import_module(m)\n"
             "print(pathlib.Path(gravalign.__file__).resolve())" % sorted(MODULES))
-    r = subprocess.run([str(py), "-c", code], cwd=tmp_path, capture_output=True, text=True,
-                       env={k: v for k, v in os.environ.items() if k != "PYTHONPATH"})
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYTHONPATH"] = os.pathsep.join(here)            # the dependencies; no editable finder runs from here
+    r = subprocess.run([str(venv / "bin" / "python"), "-c", code], cwd=tmp_path, capture_output=True, text=True,
+                       env=env)
     assert r.returncode == 0, r.stderr[-3000:]
-    assert str(venv.resolve()) in r.stdout, r.stdout
+    assert str(site.resolve()) in r.stdout, r.stdout
 
 
 def test_import_gravalign_loads_no_heavy_library():
