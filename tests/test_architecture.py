@@ -196,9 +196,12 @@ def test_the_built_wheel_installs_and_imports_every_module(tmp_path):
     import importlib.metadata as md
     import re
     import zipfile
-    wheels = tmp_path / "wheels"
+    wheels, src = tmp_path / "wheels", tmp_path / "src"
+    src.mkdir()                                      # built from a copy: setuptools leaves build/ behind
+    shutil.copy(ROOT / "pyproject.toml", src)
+    shutil.copytree(PKG, src / "gravalign", ignore=shutil.ignore_patterns("__pycache__"))
     r = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "--no-build-isolation", "-q",
-                        "-w", str(wheels), str(ROOT)], capture_output=True, text=True)
+                        "-w", str(wheels), str(src)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     (whl,) = wheels.glob("gravalign-*.whl")
     zf = zipfile.ZipFile(whl)
