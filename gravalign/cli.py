@@ -130,13 +130,15 @@ def _filter(args):
         from .rotation import model_schedule, parse_rotation
         aids, rot = check_aids(args.aid), parse_rotation(args.rotation)
         dm = model_schedule(exp, rot, aids)
-        run = covariance_run(dm, aided_prior(exp, dm.state_names, prior, aids), steps, form=args.form,
-                             progress=progress)
+        P0 = aided_prior(exp, dm.state_names, prior, aids)
         extra = {"aids": [a.label for a in aids], "rotation": rot.label}
     else:
         dm = discrete_model(exp)
-        run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=args.form, progress=progress)
+        P0 = prior.covariance(exp, dm.state_names)
         extra = {}
+    run = covariance_run(dm, P0, steps, form=args.form, progress=progress)
+    from .prior_limits import prior_limits        # the data or the prior? (a second run, P0 x 100)
+    extra.update(prior_limits(dm, P0, steps, form=args.form, run=run).as_dict())
     every = every or max(1, steps // 200)
     idx = list(range(0, steps + 1, every))
     if idx[-1] != steps:

@@ -1,0 +1,60 @@
+"""Prior-limited marks (issue #16, item 1): expected values from closed forms and a physical argument."""
+import json
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+import gravalign as ga
+from gravalign.discretisation import DiscreteModel
+from gravalign.prior_limits import marks_from_runs, prior_limits
+
+
+def _constants_model(r):
+    """Two random constants; only x1 is measured (noise variance r): a hand-made eq. (8)."""
+    return DiscreteModel(Phi=np.eye(2), Qd=np.zeros((2, 2)), H=np.array([[1.0, 0.0]]), R=np.array([[r]]),
+                         E=np.eye(1), h=1.0, model=SimpleNamespace(state_names=("x1", "x2")), Lq=np.zeros((2, 2)))
+
+
+def test_scalar_constants_against_the_closed_form():
+    p0, r, K = 4.0, 0.25, 50
+    pl = prior_limits(_constants_model(r), np.diag([p0, p0]), K)
+    # closed form of the information filter: 1/P_K = 1/p0 + K/r for the measured constant
+    s1 = 1 / np.sqrt(1 / p0 + K / r)
+    s1x = 1 / np.sqrt(1 / (100 * p0) + K / r)
+    np.testing.assert_allclose(pl.sigma, [s1, np.sqrt(p0)], rtol=1e-12)
+    np.testing.assert_allclose(pl.growth, [s1x / s1, 10.0], rtol=1e-12)
+    assert pl.limited == {"x1": False, "x2": True}
+
+
+def test_threshold_is_the_stated_fraction():
+    # growth 1.05 is below the 10 % mark, 1.2 above; 0/0 is no mark
+    m = marks_from_runs(("a", "b", "c"), [1.0, 1.0, 0.0], [1.05, 1.2, 0.0])
+    assert m.limited == {"a": False, "b": True, "c": False}
+    with pytest.raises(ValueError, match="prior threshold"):
+        marks_from_runs(("a",), [1.0], [1.0], scale=100, threshold=9.5)
+    with pytest.raises(ValueError, match="prior scale"):
+        marks_from_runs(("a",), [1.0], [1.0], scale=0.5)
+
+
+def test_gnss_only_horizontal_g_is_the_echo_of_the_position_prior():
+    """Issue #16 item 1: sigma(g1,2) = G sigma0(dq) / R (a horizontal position error dq seen as a
+    tilt dq/R of gravity G); physical argument, not the code: G = GM/R^2."""
+    exp = ga.Experiment.paper(variant="derived-gradient")
+    dm = ga.discrete_model(exp)
+    P0 = ga.Prior(dq=10.0).covariance(exp, dm.state_names)
+    pl = prior_limits(dm, P0, 24 * 180)
+    names = list(dm.state_names)
+    G = exp.site.gm / exp.site.radius ** 2
+    echo = G * 10.0 / exp.site.radius
+    assert abs(pl.sigma[names.index("g2")] / echo - 1) < 0.01
+    assert pl.limited["g1"] and pl.limited["g2"] and not pl.limited["g3"]
+
+
+def test_filter_json_carries_the_marks(capsys):
+    from gravalign.cli import main
+    assert main(["filter", "--variant", "derived-gradient", "--hours", "2", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out["prior_limited"]) == set(out["state_names"])
+    assert all(isinstance(v, bool) for v in out["prior_limited"].values())
+    assert out["prior_limited"]["g1"] is True          # 2 h of GNSS alone: the horizontal g is the prior's
