@@ -18,7 +18,7 @@ def _constants_model(r):
 
 def test_scalar_constants_against_the_closed_form():
     p0, r, K = 4.0, 0.25, 50
-    pl = prior_limits(_constants_model(r), np.diag([p0, p0]), K)
+    pl = prior_limits(_constants_model(r), np.diag([p0, p0]), K, groups=None)
     # closed form of the information filter: 1/P_K = 1/p0 + K/r for the measured constant
     s1 = 1 / np.sqrt(1 / p0 + K / r)
     s1x = 1 / np.sqrt(1 / (100 * p0) + K / r)
