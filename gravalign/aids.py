@@ -201,9 +201,10 @@ def aid_rows(aids, prec, beta_col: int, n: int):
     return names, meas, H, sig
 
 
-def aided_prior(exp, names, prior=None, aids=()) -> np.ndarray:
-    """Diagonal P0 for a model's ``state_names``: :class:`~gravalign.prior.Prior` for the states of
-    eq. (3), each aid's ``bias`` squared for its bias states (SI^2).
+def aided_prior(exp, names, prior=None, aids=(), variant=None) -> np.ndarray:
+    """P0 for a model's ``state_names``: :class:`~gravalign.prior.Prior` for the states of
+    eq. (3) (diagonal, or correlated with ``init="consistent"``), each aid's ``bias`` squared
+    for its bias states (SI^2), independent.
 
     Parameters
     ----------
@@ -215,16 +216,18 @@ def aided_prior(exp, names, prior=None, aids=()) -> np.ndarray:
         Prior of the states of eq. (3) (default ``Prior()``).
     aids : sequence of Aid or str
         The aids whose bias states appear in ``names``.
+    variant : str or Variant, optional
+        The model's variant (signs of a consistent prior; default ``exp.variant``).
 
     Returns
     -------
     (n, n) array
-        Diagonal covariance, SI^2, in the order of ``names``.
+        Covariance, SI^2, in the order of ``names``.
     """
     from .prior import Prior
     prior = prior or Prior()
     bias = {nm: a.bias for a in check_aids(aids) for nm in a.bias_names}
-    base = [nm for nm in names if nm not in bias]
-    Pb = np.diag(prior.covariance(exp, base))
-    it = iter(Pb)
-    return np.diag([bias[nm] ** 2 if nm in bias else next(it) for nm in names])
+    base = [k for k, nm in enumerate(names) if nm not in bias]
+    P = np.diag([bias[nm] ** 2 if nm in bias else 0.0 for nm in names])
+    P[np.ix_(base, base)] = prior.covariance(exp, [names[k] for k in base], variant=variant)
+    return P

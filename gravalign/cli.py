@@ -108,6 +108,9 @@ def _filter(args):
     every = check_count("every", args.every, minimum=0)
     exp = experiment_from_args(args, h=args.h)
     prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
+    if args.prior != "independent":
+        from dataclasses import replace as dc_replace
+        prior = dc_replace(prior, init=args.prior)     # checked by Prior
     nsteps = hours * 3600.0 / exp.h                 # may be inf for hours ~ 1e308: the budget refuses it
     steps = int(round(nsteps)) if nsteps < 1e18 else 10 ** 18
     if steps < 1:
@@ -172,6 +175,8 @@ SUBCOMMANDS = {
         ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
         ("--form", dict(default="sqrt", help="sqrt | joseph | conventional | mp50 | mpNN")),
         ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
+        ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
+                                                     "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
         ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
         ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),

@@ -8,9 +8,10 @@ import numpy as np
 from .params import Experiment
 from .validation import check_finite, check_range
 
-__all__ = ["Prior", "PRIOR_RANGES"]
+__all__ = ["Prior", "PRIOR_RANGES", "PRIOR_INITS"]
 
 _GROUPS = ("dq", "dp", "beta", "g", "v", "f")
+PRIOR_INITS = ("independent", "consistent")   #: the two priors (see :class:`Prior`, ``init``)
 
 #: allowed range of each prior sigma (SI): generous, bounded so that sigma^2 cannot overflow
 #: and the small-angle model of eq. (3) keeps its meaning (beta <= 1 rad)
@@ -35,6 +36,19 @@ class Prior:
     v, f : float or None
         Gyro (rad/s, [0, 1e-2]) and accelerometer (m/s^2, [0, 1]) errors; None (default) means
         their stationary sigma of eq. (6) (``exp.sensors.sig_v``, ``sig_f``).
+    init : {"independent", "consistent"}
+        ``"independent"`` (default, the paper's reproduction): a diagonal P0, every group
+        independent.  ``"consistent"``: the INS is initialised at the GNSS fix of t = 0, so the
+        residuals (4) at t = 0 are GNSS noise only, J(0) = E e with e ~ N(0, diag(sigma_q^2))
+        the GNSS error of that epoch.  With J^q = dq - Q beta + eps^q and
+        J^p = dp + s W beta + eps^p, eps^p = s' Omega eps^q (s, s' the variant's
+        ``jp_beta_sign``, ``epsp_sign``), that is::
+
+            dq0 = Q beta0 + e,      dp0 = -s W beta0 + s' Omega e,
+
+        with beta0 ~ N(0, beta^2 I) and e independent: a correlated P0 of rank 6 in
+        (dq, dp, beta).  The sigmas ``dq`` and ``dp`` are not used (the GNSS sigma_q of the
+        experiment replaces them); ``beta``, ``g``, ``v``, ``f`` are.
 
     Examples
     --------
@@ -49,8 +63,11 @@ class Prior:
     g: float = 1e-3
     v: float | None = None
     f: float | None = None
+    init: str = "independent"
 
     def __post_init__(self) -> None:
+        if self.init not in PRIOR_INITS:
+            raise ValueError(f"prior init must be one of {PRIOR_INITS}, got {self.init!r}")
         for k in _GROUPS:
             val = getattr(self, k)
             if val is not None:
@@ -88,21 +105,26 @@ class Prior:
                 raise ValueError(f"sigma0[{k}] must be a number in [{lo}, {hi}], got {v!r}") from None
         return cls(**kw)
 
-    def covariance(self, exp: Experiment, names) -> np.ndarray:
-        """Diagonal prior covariance for the named states.
+    def covariance(self, exp: Experiment, names, variant=None) -> np.ndarray:
+        """Prior covariance for the named states (diagonal, or correlated for ``init="consistent"``).
 
         Parameters
         ----------
         exp : Experiment
-            Gives sigma^v, sigma^f where ``v``, ``f`` are None.
+            Gives sigma^v, sigma^f where ``v``, ``f`` are None; the site and sigma_q for the
+            consistent prior.
         names : sequence of str
             State names, e.g. the model's ``state_names`` (``"dq1"`` .. ``"f3"``).
+        variant : str or Variant, optional
+            The model's variant, for the signs of the consistent prior (default ``exp.variant``).
 
         Returns
         -------
         (n, n) array
-            Diagonal, SI units squared.
+            SI units squared.
         """
+        if self.init == "consistent":
+            return self._consistent(exp, names, variant)
         if not isinstance(exp, Experiment):
             raise ValueError(f"exp must be an Experiment, got {type(exp).__name__}")
         if isinstance(names, str):
@@ -121,3 +143,30 @@ class Prior:
                 raise ValueError(f"Prior has no sigma for state {nm!r}")
             out.append(val ** 2)
         return np.diag(out)
+
+    def _consistent(self, exp: Experiment, names, variant=None) -> np.ndarray:
+        """P0 of an INS initialised at the GNSS fix (see ``init`` in the class docstring)."""
+        from .frames import fixed_base_vectors, skew
+        from .variants import get_variant
+        if isinstance(names, str):
+            raise ValueError(f"names must be a sequence of state names, got the string {names!r}")
+        names = list(names)
+        diag = np.diag(Prior(**{k: getattr(self, k) for k in _GROUPS}).covariance(exp, names)).copy()
+        var = get_variant(variant if variant is not None else exp.variant)
+        w, q, p = fixed_base_vectors(exp)
+        Q, Om = skew(q), -skew(w)
+        W = skew(Q @ w)
+        # x0[dq, dp, beta] = T z, z = (beta0, e), cov z = diag(beta^2 I, sigma_q^2)
+        T = np.zeros((9, 6))
+        T[0:3, 0:3], T[0:3, 3:6] = Q, np.eye(3)
+        T[3:6, 0:3], T[3:6, 3:6] = -var.jp_beta_sign * W, var.epsp_sign * Om
+        T[6:9, 0:3] = np.eye(3)
+        Cz = np.diag([self.beta ** 2] * 3 + [float(s) ** 2 for s in exp.gnss.sigma_q])
+        C9 = T @ Cz @ T.T
+        full = [f"{b}{i}" for b in ("dq", "dp", "beta") for i in (1, 2, 3)]
+        P = np.diag(diag)
+        idx = [(k, full.index(nm)) for k, nm in enumerate(names) if nm in full]
+        for a, ia in idx:
+            for b, ib in idx:
+                P[a, b] = C9[ia, ib]
+        return P

@@ -104,7 +104,7 @@ def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 
     """
     hours = check_positive("hours", hours)
     m = model_schedule(exp, config.rotation, config.aids, variant=variant)
-    P0 = aided_prior(exp, m.state_names, prior, config.aids)
+    P0 = aided_prior(exp, m.state_names, prior, config.aids, variant=variant)
     steps = int(round(hours * 3600 / exp.h))
     if steps < 1:
         raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
