@@ -10,15 +10,27 @@ error states to eq. (6):
 ``azimuth``   J^z = beta3 + b^z + eps^z: only the component of beta about the local vertical
               ox3 (optical azimuth transfer, a GNSS antenna baseline); bias state ``bz3``.
 
-The bias is a random constant (b' = 0) whose prior sigma is ``bias``; it is taken in ox (the
-reference's mount is fixed to the base, not to a turning IMU).  :func:`aid_rows` returns what
-:func:`gravalign.model.continuous_model` appends; :func:`aided_prior` composes the filter's P0.
+A reference's bias has two parts, both random constants (b' = 0):
+
+* the **frame tie** ``tie`` (states ``ba1..3`` / ``bz3``), fixed to the Earth: the reference's
+  own error against the geodetic frame (star catalogue, refraction, UT1 time, the base's survey).
+  It enters J^a as b^a in ox in every orientation, and no rotation schedule separates it;
+  ``bias=`` is this term (the only bias before issue #16, kept as it was: ``bias=`` and
+  ``tie=`` are the same thing, give one of them);
+* the **mount bias** ``mount`` (attitude only, states ``bm1..3``), fixed to the IMU: the
+  misalignment of the reference's mount on the turning IMU, in instrument axes, entering as
+  M b^m (M the orientation, instrument axes -> ox), so a rotation schedule modulates it.
+
+:func:`aid_rows` returns what :func:`gravalign.model.continuous_model` appends;
+:func:`aided_prior` composes the filter's P0.
 
 The command-line grammar (:func:`parse_aid`)::
 
-    attitude:SIGMA[:bias=BIAS]      azimuth:SIGMA[:bias=BIAS]      units: arcsec | rad
+    attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT]   azimuth:SIGMA[:bias=BIAS|:tie=TIE]
+    units: arcsec | rad
 
-e.g. ``attitude:1arcsec``, ``attitude:1arcsec:bias=5arcsec``, ``azimuth:1e-5rad``.
+e.g. ``attitude:1arcsec``, ``attitude:1arcsec:bias=5arcsec``,
+``attitude:1arcsec:mount=5arcsec:tie=0.1arcsec``, ``azimuth:1e-5rad``.
 """
 from __future__ import annotations
 
@@ -34,8 +46,8 @@ __all__ = ["ARCSEC", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows",
 
 ARCSEC = math.pi / 180 / 3600            #: one second of arc, rad
 AID_KINDS = ("attitude", "azimuth")
-AID_GRAMMAR = ("'attitude:SIGMA' or 'attitude:SIGMA:bias=BIAS' or 'azimuth:SIGMA[:bias=BIAS]', "
-               "SIGMA and BIAS a positive number with unit arcsec or rad, e.g. 'attitude:1arcsec:bias=5arcsec'")
+AID_GRAMMAR = ("'attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT]' or 'azimuth:SIGMA[:bias=BIAS|:tie=TIE]', "
+               "each a positive number with unit arcsec or rad, e.g. 'attitude:1arcsec:mount=5arcsec:tie=0.1arcsec'")
 _UNITS = {"arcsec": ARCSEC, "rad": 1.0}
 
 
@@ -50,7 +62,11 @@ class Aid:
     sigma : float
         White-noise standard deviation of each measured component per sample, rad, > 0.
     bias : float
-        Prior sigma of the constant bias, rad, >= 0 (0: no bias states).
+        Prior sigma of the frame tie, the constant bias fixed in ox (Earth-fixed), rad, in [0, 1]
+        (0: no tie states).
+    mount : float
+        Prior sigma of the mount bias, fixed in the instrument axes (turns with the IMU), rad,
+        in [0, 1]; attitude references only (0: no mount states).
 
     Attributes
     ----------
@@ -65,8 +81,12 @@ class Aid:
     kind: str
     sigma: float
     bias: float = 0.0
+    mount: float = 0.0
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "mount", check_range("aid mount", self.mount, 0.0, 1.0))
+        if self.mount and self.kind == "azimuth":
+            raise ValueError("aid mount applies to the attitude reference only (azimuth: give tie= / bias=)")
         object.__setattr__(self, "kind", check_choice("aid kind", self.kind, AID_KINDS))
         # 1e-12 rad (2e-7 arcsec) to 1 rad: beyond, the aided filter's S leaves float64's range
         # (1e300 overflowed, 1e-300 gave round-off as information)
@@ -87,16 +107,21 @@ class Aid:
     @property
     def bias_names(self) -> tuple:
         """Names of its bias states (empty without a bias)."""
-        if self.bias == 0:
-            return ()
         p = "ba" if self.kind == "attitude" else "bz"
-        return tuple(f"{p}{i + 1}" for i in self.components)
+        tie = tuple(f"{p}{i + 1}" for i in self.components) if self.bias else ()
+        return tie + (tuple(f"bm{i + 1}" for i in range(3)) if self.mount else ())
+
+    @property
+    def bias_sigmas(self) -> dict:
+        """Bias state name -> prior sigma, rad (tie, then mount)."""
+        return {nm: (self.mount if nm.startswith("bm") else self.bias) for nm in self.bias_names}
 
     @property
     def label(self) -> str:
         """Its spec in the command-line grammar (arcsec)."""
         s = f"{self.kind}:{self.sigma / ARCSEC:g}arcsec"
-        return s + (f":bias={self.bias / ARCSEC:g}arcsec" if self.bias else "")
+        s += f":bias={self.bias / ARCSEC:g}arcsec" if self.bias else ""
+        return s + (f":mount={self.mount / ARCSEC:g}arcsec" if self.mount else "")
 
 
 def _angle(text: str, what: str) -> float:
@@ -128,17 +153,22 @@ def parse_aid(spec: str) -> Aid:
     if isinstance(spec, Aid):
         return spec
     parts = str(spec).split(":")
-    if len(parts) not in (2, 3) or parts[0] not in AID_KINDS:
+    if len(parts) not in (2, 3, 4) or parts[0] not in AID_KINDS:
         raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r}")
-    bias = 0.0
-    if len(parts) == 3:
-        if not parts[2].startswith("bias="):
+    kw = {}
+    for part in parts[2:]:
+        key, _, val = part.partition("=")
+        if key not in ("bias", "tie", "mount") or not _:
             raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r}")
-        bias = _angle(parts[2][5:], "bias")
+        field = "mount" if key == "mount" else "bias"          # bias= is the frame tie
+        if field in kw:
+            raise ValueError(f"aid gives the {'mount bias' if field == 'mount' else 'frame tie (bias= / tie=)'} "
+                             f"twice; got {spec!r}")
+        kw[field] = _angle(val, key)
     sigma = _angle(parts[1], "sigma")
     if sigma <= 0:
         raise ValueError(f"aid sigma must be > 0, got {parts[1]!r}; accepted: {AID_GRAMMAR}")
-    return Aid(parts[0], sigma, bias)
+    return Aid(parts[0], sigma, **kw)
 
 
 def check_aids(aids) -> tuple:
@@ -161,7 +191,7 @@ def check_aids(aids) -> tuple:
     return out
 
 
-def aid_rows(aids, prec, beta_col: int, n: int):
+def aid_rows(aids, prec, beta_col: int, n: int, orientation=None):
     """What the aids add to a model of ``n`` states whose beta1 is column ``beta_col``.
 
     Parameters
@@ -174,6 +204,8 @@ def aid_rows(aids, prec, beta_col: int, n: int):
         Column of beta1 in the model's state vector.
     n : int
         Number of states of the model without aids.
+    orientation : (3, 3) nested sequence or None
+        Instrument axes -> ox (the mount bias enters as M b^m; None: I).
 
     Returns
     -------
@@ -189,8 +221,10 @@ def aid_rows(aids, prec, beta_col: int, n: int):
     names = tuple(nm for a in aids for nm in a.bias_names)
     meas = tuple(nm for a in aids for nm in a.meas_names)
     H = prec.zeros(len(meas), n + len(names))
+    M = prec.eye(3) if orientation is None else prec.array(orientation)
     sig, r, b = [], 0, n
     for a in aids:
+        r0 = r
         for i in a.components:
             H[r, beta_col + i] = prec.num(1)
             if a.bias:
@@ -198,10 +232,15 @@ def aid_rows(aids, prec, beta_col: int, n: int):
                 b += 1
             sig.append(prec.num(a.sigma))
             r += 1
+        if a.mount:                                   # J^a_i += (M b^m)_i
+            for i in a.components:
+                for j in range(3):
+                    H[r0 + i, b + j] = M[i, j]
+            b += 3
     return names, meas, H, sig
 
 
-def aided_prior(exp, names, prior=None, aids=(), variant=None) -> np.ndarray:
+def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.ndarray:
     """P0 for a model's ``state_names``: :class:`~gravalign.prior.Prior` for the states of
     eq. (3) (diagonal, or correlated with ``init="consistent"``), each aid's ``bias`` squared
     for its bias states (SI^2), independent.
@@ -218,6 +257,8 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None) -> np.ndarray:
         The aids whose bias states appear in ``names``.
     variant : str or Variant, optional
         The model's variant (signs of a consistent prior; default ``exp.variant``).
+    imu : ImuErrors, optional
+        Its states (scale factors, correlated GNSS error) get their sigmas, independent.
 
     Returns
     -------
@@ -226,7 +267,9 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None) -> np.ndarray:
     """
     from .prior import Prior
     prior = prior or Prior()
-    bias = {nm: a.bias for a in check_aids(aids) for nm in a.bias_names}
+    bias = {nm: sg for a in check_aids(aids) for nm, sg in a.bias_sigmas.items()}
+    if imu is not None:
+        bias.update({nm: sg for nm, sg in imu.sigmas.items() if nm in names})
     base = [k for k, nm in enumerate(names) if nm not in bias]
     P = np.diag([bias[nm] ** 2 if nm in bias else 0.0 for nm in names])
     P[np.ix_(base, base)] = prior.covariance(exp, [names[k] for k in base], variant=variant)

@@ -128,13 +128,17 @@ def _filter(args):
                        *estimate_run(n, 6, steps, args.form, False), "ask for fewer hours or a longer step h")[0]
     _announce("filter", est)
     progress = _progress("filter cycle")
-    if args.aid or args.rotation:                   # aids and IMU rotation (gravalign.aids, gravalign.rotation)
+    from .imu_errors import parse_imu
+    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
+                    turn_jumps=not args.no_turn_jumps)
+    if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
         from .aids import aided_prior, check_aids
         from .rotation import model_schedule, parse_rotation
         aids, rot = check_aids(args.aid), parse_rotation(args.rotation)
-        dm = model_schedule(exp, rot, aids)
-        P0 = aided_prior(exp, dm.state_names, prior, aids)
-        extra = {"aids": [a.label for a in aids], "rotation": rot.label}
+        opts = {"imu": imu} if imu.any else {}
+        dm = model_schedule(exp, rot, aids, **opts)
+        P0 = aided_prior(exp, dm.state_names, prior, aids, imu=imu)
+        extra = {"aids": [a.label for a in aids], "rotation": rot.label, "imu_errors": imu.label}
     else:
         dm = discrete_model(exp)
         P0 = prior.covariance(exp, dm.state_names)
@@ -179,7 +183,12 @@ SUBCOMMANDS = {
                                                      "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
         ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
-        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
+        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
+        ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
+        ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
+        ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
+        ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
+        ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),

@@ -110,7 +110,7 @@ class ContinuousModel:
 
 def continuous_model(exp: Experiment, precision: Precision | int | None = None,
                      variant: str | Variant | None = None, dims: int | None = None, *,
-                     orientation=None, aids=()) -> ContinuousModel:
+                     orientation=None, aids=(), imu=None) -> ContinuousModel:
     """Build F, Gw, Qc, H, R of eqs. (3)-(6) for an experiment.
 
     Parameters
@@ -124,6 +124,9 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
         Instrument axes to ox (None: aligned, eq. (3) as printed).
     aids : sequence of :class:`~gravalign.aids.Aid` or specs
         Attitude / azimuth references (:mod:`gravalign.aids`).
+    imu : :class:`~gravalign.imu_errors.ImuErrors` or None
+        Scale factors, angle random walk, correlated GNSS errors, GNSS velocity noise
+        (:mod:`gravalign.imu_errors`): states appended after eq. (6)'s, before the aids' biases.
 
     Returns
     -------
@@ -142,18 +145,29 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
     aids = check_aids(aids)
     if aids:
         opts.append(("aids", aids))
+    if imu is not None:
+        from .imu_errors import ImuErrors
+        if not isinstance(imu, ImuErrors):
+            raise ValueError(f"imu must be an ImuErrors or None, got {type(imu).__name__}")
+        if imu.any:
+            opts.append(("imu", imu))
+        else:
+            imu = None
     with prec.context():
         m = _build(exp, prec, var, dims, orientation)
-        return _with_aids(m, aids, prec, tuple(opts))
+        if imu is not None:
+            from .imu_errors import extend_model
+            m = extend_model(m, imu, orientation, prec)
+        return _with_aids(m, aids, prec, tuple(opts), orientation)
 
 
-def _with_aids(m: ContinuousModel, aids, prec: Precision, opts) -> ContinuousModel:
+def _with_aids(m: ContinuousModel, aids, prec: Precision, opts, orientation=None) -> ContinuousModel:
     """Append the aids' bias states and measurement rows (:func:`gravalign.aids.aid_rows`)."""
     from dataclasses import replace as dc_replace
     if not aids:
         return dc_replace(m, options=opts)
     from .aids import aid_rows
-    names, meas, Ha, sig = aid_rows(aids, prec, m.state_names.index("beta1"), m.n)
+    names, meas, Ha, sig = aid_rows(aids, prec, m.state_names.index("beta1"), m.n, orientation)
     n, nb, l, k = m.n, len(names), m.H.shape[0], len(meas)
     F, Gw = prec.zeros(n + nb, n + nb), prec.zeros(n + nb, m.Gw.shape[1])
     F[:n, :n], Gw[:n] = m.F, m.Gw                   # bias states: b' = 0

@@ -186,7 +186,9 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     precision : Precision or int, optional
         Working precision.
     **options
-        Passed to :func:`~gravalign.model.continuous_model` (``variant``, ``dims``).
+        Passed to :func:`~gravalign.model.continuous_model` (``variant``, ``dims``, ``imu``); with
+        ``imu`` gyro scale factors and ``turn_jumps``, the last step of each dwell ends with the
+        turn's attitude jump (:func:`gravalign.imu_errors.turn_schedule`).
 
     Returns
     -------
@@ -199,4 +201,8 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
         return discrete_model(exp, precision, aids=aids, **options)
     c = rot.steps_per_dwell(exp.h)
     models = tuple(discrete_model(exp, precision, aids=aids, orientation=M, **options) for M in rot.matrices)
+    imu = options.get("imu")
+    if imu is not None and imu.gyro_scale and imu.turn_jumps:   # finite turns: attitude jumps (imu_errors)
+        from .imu_errors import turn_schedule
+        return turn_schedule(models, rot.matrices, c)
     return ModelSchedule(models, (c,) * len(models))

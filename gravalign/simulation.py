@@ -126,7 +126,7 @@ def _central(gm, r):
 def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0), dp0=(0, 0, 0),
              beta0=(0, 0, 0), g=(0, 0, 0), sensors: SensorErrors | None = None, v0=(0, 0, 0), f0=(0, 0, 0),
              gravity: str = "true-position", gnss_noise: bool = True, seed: int = 0, dt: float | None = None,
-             form: str = "error", orientation=None, aids=(), aid_bias=None) -> SimulationResult:
+             form: str = "error", orientation=None, aids=(), aid_bias=None, imu=None) -> SimulationResult:
     """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
 
     Parameters
@@ -162,7 +162,14 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     aids : sequence of Aid or specs
         Attitude / azimuth references appended to J.
     aid_bias : dict, optional
-        Bias state name (e.g. "ba1") -> value, rad (default 0).
+        Bias state name -> value, rad (default 0): ``ba1..3`` / ``bz3`` the frame tie (fixed in
+        ox), ``bm1..3`` the attitude reference's mount bias (instrument axes, entering as M b^m).
+    imu : :class:`~gravalign.imu_errors.ImuTruth`, optional
+        Realised scale factors (accelerometers read (I + diag S^a) M^T C F, gyros add
+        diag S^g M^T w), angle random walk (white rate noise held over each RK4 step), the
+        attitude jump theta M diag(S^g) n at each turn of ``orientation`` (a RotationSchedule;
+        C turned, q^ and p^ kept), a Gauss-Markov GNSS position error b (q_GNSS = q + n + b,
+        ``info["cq"]`` = -b, the model's state) and white GNSS velocity noise on J^p.
 
     Returns
     -------
@@ -198,6 +205,19 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     gm = exp.site.gm
     G_true = _central(gm, q) - g
     F_true = -G_true - Om @ p
+    from .imu_errors import ImuTruth
+    if imu is not None and not isinstance(imu, ImuTruth):
+        raise ValueError(f"imu must be an ImuTruth or None, got {type(imu).__name__}")
+    sa = _vec3("imu accel_scale", imu.accel_scale) if imu is not None else np.zeros(3)
+    sg = _vec3("imu gyro_scale", imu.gyro_scale) if imu is not None else np.zeros(3)
+    arw = float(imu.arw) if imu is not None else 0.0
+    irng = np.random.default_rng(imu.seed if imu is not None else 0)
+
+    def vf(t, M, C, vx):
+        """Gyro and accelerometer errors in ou: eq. (6)'s, plus scale factors and the ARW rate vx."""
+        v = M @ (sensors.v(t) + sg * (M.T @ w) + vx)
+        f = M @ (sensors.f(t) + sa * (M.T @ (C @ F_true)))
+        return v, f
 
     def G_hat(C, qhat):
         if gravity == "true-position":
@@ -207,9 +227,9 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         return _central(gm, q)
 
     if form == "error":
-        def rhs(t, y, M):
+        def rhs(t, y, M, vx):
             dq, dp, C = y[:3], y[3:6], y[6:].reshape(3, 3)
-            v, f = M @ sensors.v(t), M @ sensors.f(t)
+            v, f = vf(t, M, C, vx)
             Cq, Cp = C @ q, C @ p
             ddq = Om @ dq + dp + np.cross(Cq, v)
             ddp = Om @ dp + np.cross(Cp, v) + (G_hat(C, Cq + dq) - C @ G_true) + f
@@ -218,9 +238,9 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         C0 = Rotation.from_rotvec(beta0).as_matrix()
         y = np.concatenate([dq0, dp0, C0.ravel()])
     else:
-        def rhs(t, y, M):
+        def rhs(t, y, M, vx):
             qh, ph, C = y[:3], y[3:6], y[6:].reshape(3, 3)
-            v, f = M @ sensors.v(t), M @ sensors.f(t)
+            v, f = vf(t, M, C, vx)
             Fh = C @ F_true + f
             dqh = Om @ qh + ph
             dph = Om @ ph + G_hat(C, qh) + Fh
@@ -247,23 +267,49 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         Jc[k, :3] = dq + (C - np.eye(3)) @ q
         Jc[k, 3:6] = dp + (C - np.eye(3)) @ p
         r = 6
+        Mk = orient(t)
+        bm = np.array([aid_bias.get(f"bm{j}", 0.0) for j in (1, 2, 3)])
         for a in aids:
             for i, nm in zip(a.components, a.meas_names):
                 Jc[k, r] = beta[i] + aid_bias.get(("ba" if a.kind == "attitude" else "bz") + nm[-1], 0.0)
+                if a.kind == "attitude":
+                    Jc[k, r] += Mk[i] @ bm              # mount bias, turning with the IMU
                 r += 1
 
+    def turn(y, M_prev, M_next):
+        """The attitude jump of a finite turn: C -> expm([d x]) C, d = theta M diag(S^g) n (ox)."""
+        from .imu_errors import turn_between
+        n_ox, kq = turn_between(np.rint(M_prev).astype(int), np.rint(M_next).astype(int))
+        if kq == 0:
+            return y
+        d = (kq * np.pi / 2) * (M_prev @ (sg * (M_prev.T @ np.array(n_ox, dtype=float))))
+        C = y[6:].reshape(3, 3)
+        Cn = Rotation.from_rotvec(d).as_matrix() @ C
+        y = y.copy()
+        if form == "error":                         # q^, p^ unchanged: dq = q^ - C q moves with C
+            y[:3] += (C - Cn) @ q
+            y[3:6] += (C - Cn) @ p
+        y[6:] = Cn.ravel()
+        return y
+
+    jumps = imu is not None and imu.turn_jumps and np.any(sg) and orientation is not None
     record(0, 0.0, y)
     t = 0.0
     for k in range(1, K + 1):
         for _ in range(nsub):
             M = orient(t)
-            k1 = rhs(t, y, M)
-            k2 = rhs(t + dt / 2, y + dt / 2 * k1, M)
-            k3 = rhs(t + dt / 2, y + dt / 2 * k2, M)
-            k4 = rhs(t + dt, y + dt * k3, M)
+            vx = irng.standard_normal(3) * (arw / np.sqrt(dt)) if arw else np.zeros(3)
+            k1 = rhs(t, y, M, vx)
+            k2 = rhs(t + dt / 2, y + dt / 2 * k1, M, vx)
+            k3 = rhs(t + dt / 2, y + dt / 2 * k2, M, vx)
+            k4 = rhs(t + dt, y + dt * k3, M, vx)
             y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             t += dt
         t = k * h
+        if jumps:
+            Mn = orient(t)
+            if np.any(Mn != M):
+                y = turn(y, M, Mn)
         record(k, t, y)
 
     J = Jc.copy()
@@ -275,6 +321,19 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         if na:
             J[:, 6:] += rng.standard_normal((K + 1, na)) * np.array(
                 [a.sigma for a in aids for _ in a.components])
+    info = {"dt": dt, "form": form, "integrator": "RK4, fixed step"}
+    if imu is not None:
+        b = np.zeros((K + 1, 3))
+        if imu.gnss_sigma:                    # exact AR(1) of the Gauss-Markov process on the grid
+            a_ = np.exp(-h / imu.gnss_tau)
+            b[0] = imu.gnss_sigma * irng.standard_normal(3)
+            for k in range(1, K + 1):
+                b[k] = a_ * b[k - 1] + imu.gnss_sigma * np.sqrt(1 - a_ ** 2) * irng.standard_normal(3)
+            J[:, :3] -= b                     # q_gnss = q + n + b
+            J[:, 3:6] -= b @ skew(w).T
+        if imu.gnss_velocity:
+            J[:, 3:6] -= imu.gnss_velocity * irng.standard_normal((K + 1, 3))
+        info.update(cq=-b, sa=sa, sg=sg)
     from .frames import STATE_NAMES_3D
     return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity,
-                            info={"dt": dt, "form": form, "integrator": "RK4, fixed step"})
+                            info=info)

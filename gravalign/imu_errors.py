@@ -1,0 +1,500 @@
+"""The errors a real IMU and GNSS have beyond eq. (6): extra states, noises and residual noise.
+
+:class:`ImuErrors` adds to the error model of eqs. (3)-(6) (``imu=`` of
+:func:`gravalign.model.continuous_model`, :func:`gravalign.rotation.model_schedule`), each in the
+instrument axes where it belongs, turning with the IMU (orientation M, instrument axes -> ox):
+
+``accel_scale``  accelerometer scale factors S^a (random constants per axis, states ``sa1..3``,
+                 dimensionless, 1 ppm = 1e-6): the accelerometers read (I + diag S^a) of the
+                 specific force in instrument axes, so dp' gains ``M diag(M^T F) S^a`` with
+                 ``F = -G0(q) - Omega p`` the specific force on the fixed base (mostly G along ox3);
+``gyro_scale``   gyro scale factors S^g (states ``sg1..3``): the gyros read (I + diag S^g) of the
+                 rate they sense, the Earth rate w in instrument axes M^T w, so the gyro error
+                 v gains ``diag(M^T w) S^g`` (entering dq', dp', beta' as M v does: Q M, P M, M);
+``arw``          gyro angle random walk: white rate noise of spectral density arw^2 per axis
+                 (arw in rad/sqrt(s); 1 deg/sqrt(h) = pi/180/60 rad/sqrt(s)), entering like v;
+``gnss_sigma``, ``gnss_tau``   time-correlated GNSS position errors: a first-order Gauss-Markov
+                 process c (states ``cq1..3``, m) with stationary sigma and correlation time
+                 tau, c' = -c/tau + sqrt(2/tau) sigma u; J^q = dq - Q beta + c + eps^q and, since
+                 the fixed-base J^p uses p_GNSS = w x q_GNSS, J^p gains s' Omega c as eps^p does;
+``gnss_velocity``  the fixed-base assumption made optional.  Eq. (4)'s J^p = p^ - w x q_GNSS
+                 takes the base's velocity as exactly zero, which makes three combinations of
+                 the residuals (J^p - s' Omega J^q) noise-free; a finite ``gnss_velocity``
+                 (m/s, white per sample) adds independent noise to J^p instead (a GNSS velocity
+                 solution, or a base that is not perfectly still), and R has full rank;
+``turn_jumps``   the attitude jump of a finite turn: a turn through angle theta about the
+                 instrument axis n, read by gyros with scale factor S^g, leaves the attitude
+                 error ``delta beta = theta M diag(S^g) n`` (ox), applied at each turn of a
+                 rotation schedule (and to dq, dp as an impulse of v: Q, P times delta beta).
+
+The turn from orientation M_i to M_j (:func:`turn_between`) is the rotation M_j M_i^T about an
+ox axis n: a quarter turn by +90 deg about the axis of its antisymmetric part, a half turn by
++180 deg about the axis with the positive largest component.  So ``z180`` and ``z90`` turn
+always the same way about the vertical (a carousel: delta beta3 = +pi S^g_3 per z180 turn),
+and ``z180x180`` turns by 180 deg about up, north, up, north.
+
+:func:`extend_model` appends the states to a :class:`~gravalign.model.ContinuousModel`;
+:func:`turn_schedule` builds the schedule with the jumps (:class:`TurnStep`, the last step of
+each dwell); :func:`gravalign.aids.aided_prior` (``imu=``) gives the new states their sigmas;
+:class:`ImuTruth` and :func:`draw_truth` are the simulator's side
+(:func:`gravalign.simulation.simulate`, ``imu=``).
+"""
+from __future__ import annotations
+
+import math
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .discretisation import DiscreteModel, discretise
+from .validation import check_range
+
+__all__ = ["ImuErrors", "ImuTruth", "parse_imu", "extend_model", "turn_between", "turn_step", "TurnStep",
+           "turn_schedule", "draw_truth", "PPM", "DEG_PER_RTH", "IMU_STATE_GROUPS"]
+
+PPM = 1e-6                                      #: one part per million
+DEG_PER_RTH = math.pi / 180 / 60                #: 1 deg/sqrt(h) in rad/sqrt(s)
+IMU_STATE_GROUPS = ("sa", "sg", "cq")           #: groups of the states this module adds
+_SF_UNITS = {"ppm": PPM, "": 1.0}
+_ARW_UNITS = {"deg/rth": DEG_PER_RTH, "rad/rts": 1.0}
+_TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
+_NUM = r"([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)"
+
+
+@dataclass(frozen=True)
+class ImuErrors:
+    """Error sources beyond eq. (6) (module docstring); all zero: the paper's model.
+
+    Parameters
+    ----------
+    accel_scale : float
+        Sigma of each accelerometer scale factor (random constant), dimensionless, [0, 1e-2].
+    gyro_scale : float
+        Sigma of each gyro scale factor, dimensionless, [0, 1e-2].
+    arw : float
+        Gyro angle random walk, rad/sqrt(s), [0, 1e-3].
+    gnss_sigma : float
+        Stationary sigma of the correlated GNSS position error per axis, m, [0, 1e3].
+    gnss_tau : float
+        Its correlation time, s, [1, 1e9].
+    gnss_velocity : float
+        White noise of J^p per sample and axis, m/s, [0, 1e3] (0: the fixed-base assumption).
+    turn_jumps : bool
+        Apply the attitude jump theta S^g at each turn of a schedule (needs gyro_scale > 0).
+    """
+
+    accel_scale: float = 0.0
+    gyro_scale: float = 0.0
+    arw: float = 0.0
+    gnss_sigma: float = 0.0
+    gnss_tau: float = 3600.0
+    gnss_velocity: float = 0.0
+    turn_jumps: bool = True
+
+    def __post_init__(self) -> None:
+        for name, lo, hi in (("accel_scale", 0.0, 1e-2), ("gyro_scale", 0.0, 1e-2), ("arw", 0.0, 1e-3),
+                             ("gnss_sigma", 0.0, 1e3), ("gnss_tau", 1.0, 1e9), ("gnss_velocity", 0.0, 1e3)):
+            object.__setattr__(self, name, check_range(name, getattr(self, name), lo, hi))
+        if not isinstance(self.turn_jumps, (bool, np.bool_)):
+            raise ValueError(f"turn_jumps must be True or False, got {self.turn_jumps!r}")
+
+    @property
+    def any(self) -> bool:
+        """True if any error source is on."""
+        return bool(self.accel_scale or self.gyro_scale or self.arw or self.gnss_sigma or self.gnss_velocity)
+
+    @property
+    def state_names(self) -> tuple:
+        """Names of the states it adds, in order (sa, sg, cq; each group only when on)."""
+        out = []
+        for grp, on in (("sa", self.accel_scale), ("sg", self.gyro_scale), ("cq", self.gnss_sigma)):
+            if on:
+                out += [f"{grp}{i}" for i in (1, 2, 3)]
+        return tuple(out)
+
+    @property
+    def noise_names(self) -> tuple:
+        """Names of the white noises it adds to the process (ARW, the Gauss-Markov driver)."""
+        return tuple([f"uarw{i}" for i in (1, 2, 3)] if self.arw else []) + \
+            tuple([f"ucq{i}" for i in (1, 2, 3)] if self.gnss_sigma else [])
+
+    @property
+    def sigmas(self) -> dict:
+        """State name -> prior sigma (SI; the stationary sigma for cq)."""
+        s = {"sa": self.accel_scale, "sg": self.gyro_scale, "cq": self.gnss_sigma}
+        return {nm: s[nm[:-1]] for nm in self.state_names}
+
+    @property
+    def label(self) -> str:
+        """Its options in the command-line grammar (empty when nothing is on)."""
+        parts = []
+        if self.accel_scale or self.gyro_scale:
+            parts.append(f"--scale-factor accel={self.accel_scale / PPM:g}ppm,gyro={self.gyro_scale / PPM:g}ppm")
+        if self.arw:
+            parts.append(f"--arw {self.arw / DEG_PER_RTH:g}deg/rth")
+        if self.gnss_sigma:
+            parts.append(f"--gnss-markov {self.gnss_sigma:g}m:{self.gnss_tau:g}s")
+        if self.gnss_velocity:
+            parts.append(f"--gnss-velocity {self.gnss_velocity:g}")
+        if not self.turn_jumps:
+            parts.append("--no-turn-jumps")
+        return " ".join(parts)
+
+
+def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_markov: str | None = None,
+              gnss_velocity=None, turn_jumps: bool = True) -> ImuErrors:
+    """An :class:`ImuErrors` from the command-line options.
+
+    Parameters
+    ----------
+    scale_factor : str, optional
+        ``accel=1ppm,gyro=1ppm`` (either may be left out; unit ppm, or none: a plain fraction).
+    arw : str, optional
+        ``0.001deg/rth`` (deg per sqrt(hour)) or ``1e-6rad/rts`` (rad per sqrt(second)).
+    gnss_markov : str, optional
+        ``SIGMA m:TAU`` with TAU in s, min or h, e.g. ``0.3m:30min``.
+    gnss_velocity : float or str, optional
+        m/s per sample.
+    turn_jumps : bool
+        Attitude jumps of the turns.
+
+    Returns
+    -------
+    ImuErrors
+
+    Examples
+    --------
+    >>> parse_imu("accel=1ppm,gyro=2ppm").gyro_scale
+    2e-06
+    """
+    kw = {"turn_jumps": turn_jumps}
+    if scale_factor:
+        for part in filter(None, (p.strip() for p in str(scale_factor).split(","))):
+            m = re.fullmatch(r"(accel|gyro)=" + _NUM + r"(ppm)?", part)
+            if not m:
+                raise ValueError(f"scale-factor must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
+            key = "accel_scale" if m.group(1) == "accel" else "gyro_scale"
+            if key in kw:
+                raise ValueError(f"scale-factor gives {m.group(1)!r} twice")
+            kw[key] = float(m.group(2)) * _SF_UNITS[m.group(3) or ""]
+    if arw:
+        m = re.fullmatch(_NUM + r"\s*(deg/rth|rad/rts)", str(arw).strip())
+        if not m:
+            raise ValueError(f"arw must be a number >= 0 with unit deg/rth or rad/rts, e.g. '0.001deg/rth', got {arw!r}")
+        kw["arw"] = float(m.group(1)) * _ARW_UNITS[m.group(2)]
+    if gnss_markov:
+        m = re.fullmatch(_NUM + r"m:" + _NUM + r"(s|min|h)", str(gnss_markov).strip())
+        if not m:
+            raise ValueError(f"gnss-markov must be 'SIGMAm:TAU' with TAU in s, min or h, e.g. '0.3m:30min', "
+                             f"got {gnss_markov!r}")
+        kw["gnss_sigma"] = float(m.group(1))
+        kw["gnss_tau"] = float(m.group(2)) * _TIME_UNITS[m.group(3)]
+    if gnss_velocity not in (None, ""):
+        try:
+            kw["gnss_velocity"] = float(gnss_velocity)
+        except (TypeError, ValueError):
+            raise ValueError(f"gnss-velocity must be a number in [0, 1e3] m/s, got {gnss_velocity!r}") from None
+    return ImuErrors(**kw)
+
+
+def _rows(names, grp):
+    return [names.index(f"{grp}{i}") if f"{grp}{i}" in names else None for i in (1, 2, 3)]
+
+
+def _specific_force(exp, prec):
+    """F = -G0(q) - Omega p on the fixed base, in ox (m/s^2): G0 the central field."""
+    from .frames import fixed_base_vectors, skew
+    w, q, p = fixed_base_vectors(exp, prec)
+    R = prec.num(exp.site.radius)
+    gm = prec.num(exp.site.gm)
+    return q * (gm / R ** 3) - (-skew(w)) @ p
+
+
+def _gyro_type(prec, exp):
+    """(Q, P): a gyro-type input c (ox) enters dq' as Q c, dp' as P c, beta' as c."""
+    from .frames import fixed_base_vectors, skew
+    w, q, p = fixed_base_vectors(exp, prec)
+    return skew(q), skew(p)
+
+
+def extend_model(m, imu: ImuErrors, orientation, prec):
+    """Append the states, noises and residual noise of ``imu`` to a continuous model.
+
+    Parameters
+    ----------
+    m : ContinuousModel
+        Eqs. (3)-(6) (before the aids).
+    imu : ImuErrors
+        The error sources.
+    orientation : (3, 3) nested sequence or None
+        Instrument axes -> ox (None: I).
+    prec : Precision
+        Working type.
+
+    Returns
+    -------
+    ContinuousModel
+        With ``imu.state_names`` appended to the states, ``imu.noise_names`` to the noises and,
+        for ``gnss_velocity``, three white columns on the J^p rows of E (R of full rank).
+    """
+    from dataclasses import replace as dc_replace
+    from .frames import fixed_base_vectors, skew
+    names = list(m.state_names)
+    meas = list(m.meas_names)
+    n, l, mu = m.n, m.H.shape[0], m.Gw.shape[1]
+    new, noise = imu.state_names, imu.noise_names
+    k, kn = len(new), len(noise)
+    F = prec.zeros(n + k, n + k)
+    F[:n, :n] = m.F
+    Gw = prec.zeros(n + k, mu + kn)
+    Gw[:n, :mu] = m.Gw
+    H = prec.zeros(l, n + k)
+    H[:, :n] = m.H
+    allnames = names + list(new)
+    M = prec.eye(3) if orientation is None else prec.array(orientation)
+    w, q, p = fixed_base_vectors(m.exp, prec)
+    Q, P, Om = skew(q), skew(p), -skew(w)
+    rq, rp, rb = _rows(allnames, "dq"), _rows(allnames, "dp"), _rows(allnames, "beta")
+
+    def put(A, rows, col, vec):
+        for i, r in enumerate(rows):
+            if r is not None:
+                A[r, col] = A[r, col] + vec[i]
+
+    def gyro_input(A, col, c):
+        put(A, rq, col, Q @ c)
+        put(A, rp, col, P @ c)
+        put(A, rb, col, c)
+
+    if imu.accel_scale:
+        Fs = _specific_force(m.exp, prec)
+        Fi = M.T @ Fs                                   # specific force in instrument axes
+        for j in range(3):
+            put(F, rp, allnames.index(f"sa{j + 1}"), M[:, j] * Fi[j])
+    if imu.gyro_scale:
+        wi = M.T @ w                                    # Earth rate in instrument axes
+        for j in range(3):
+            gyro_input(F, allnames.index(f"sg{j + 1}"), M[:, j] * wi[j])
+    col = mu
+    if imu.arw:
+        a = prec.num(imu.arw)
+        for j in range(3):
+            gyro_input(Gw, col, M[:, j] * a)
+            col += 1
+    if imu.gnss_sigma:
+        tau, s = prec.num(imu.gnss_tau), prec.num(imu.gnss_sigma)
+        mq, mp = _rows(meas, "Jq"), _rows(meas, "Jp")
+        eps_sign = m.variant.epsp_sign
+        for j in range(3):
+            c = allnames.index(f"cq{j + 1}")
+            F[c, c] = -1 / tau
+            Gw[c, col] = prec.sqrt(2 / tau) * s
+            col += 1
+            e = prec.zeros(3)
+            e[j] = prec.num(1)
+            put(H, mq, c, e)
+            put(H, mp, c, (Om @ e) * eps_sign)
+    E, R = m.E, m.R
+    if imu.gnss_velocity:
+        mp = [r for r in _rows(meas, "Jp") if r is not None]
+        E = prec.zeros(l, m.E.shape[1] + len(mp))
+        E[:, :m.E.shape[1]] = m.E
+        R = prec.zeros(l, l)
+        R[:, :] = m.R
+        sv = prec.num(imu.gnss_velocity)
+        for i, r in enumerate(mp):                  # eps = E (eps^q, eps^v): a unit column, variance in R
+            E[r, m.E.shape[1] + i] = prec.num(1)
+            R[r, r] = R[r, r] + sv ** 2
+    return dc_replace(m, F=F, Gw=Gw, Qc=Gw @ Gw.T, H=H, R=R, E=E, state_names=tuple(allnames),
+                      noise_names=tuple(m.noise_names) + noise)
+
+
+# ------------------------------------------------------------------ turns
+def turn_between(M_prev, M_next):
+    """The turn from orientation M_prev to M_next: (axis n in ox, quarter turns k), angle k pi/2.
+
+    The rotation M_next M_prev^T must be a quarter or half turn about a coordinate axis (every
+    schedule of :mod:`gravalign.rotation`).  Quarter turn: +90 deg about the axis of its
+    antisymmetric part; half turn: +180 deg about the axis with the positive largest component.
+
+    Parameters
+    ----------
+    M_prev, M_next : (3, 3) integer nested sequences
+        Instrument axes -> ox before and after.
+
+    Returns
+    -------
+    n : tuple of 3 ints
+        Unit axis in ox.
+    k : int
+        0 (no turn), 1 (+90 deg) or 2 (+180 deg).
+    """
+    A, B = np.array(M_prev, dtype=int), np.array(M_next, dtype=int)
+    R = B @ A.T
+    tr = int(np.trace(R))
+    if tr == 3:
+        return (0, 0, 0), 0
+    if tr == 1:
+        n = np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]]) // 2
+        return tuple(int(x) for x in n), 1
+    if tr == -1:
+        S = (R + np.eye(3, dtype=int)) // 2                 # n n^T
+        i = int(np.argmax(np.diag(S)))
+        n = S[:, i]
+        return tuple(int(x) for x in n), 2
+    raise ValueError(f"turn from {M_prev} to {M_next} is not a quarter or half turn about an axis")
+
+
+def _jump_matrix(model, jump, prec):
+    """I + J: the state jump of a turn, J acting on the sg columns (module docstring)."""
+    M_prev, n_ox, k = jump
+    names = list(model.state_names)
+    N = model.n
+    T = prec.eye(N)
+    if k == 0 or "sg1" not in names:
+        return T
+    Q, P = _gyro_type(prec, model.exp)
+    A = prec.array(M_prev)
+    theta = prec.num(k) * prec.pi / 2
+    ni = A.T @ prec.array(n_ox)                              # turn axis in instrument axes
+    rq, rp, rb = _rows(names, "dq"), _rows(names, "dp"), _rows(names, "beta")
+    for j in range(3):
+        c = names.index(f"sg{j + 1}")
+        d = A[:, j] * (ni[j] * theta)                        # delta beta per unit S^g_j, ox
+        for rows, vec in ((rq, Q @ d), (rp, P @ d), (rb, d)):
+            for i, r in enumerate(rows):
+                if r is not None:
+                    T[r, c] = T[r, c] + vec[i]
+    return T
+
+
+@dataclass(frozen=True)
+class TurnStep(DiscreteModel):
+    """The last step of a dwell, ending with a turn: x(k) = (I + J) Phi x(k-1), measured with the
+    H, R of the orientation after the turn.
+
+    Attributes
+    ----------
+    after : ContinuousModel
+        The model of the orientation after the turn (its H, R, E are used).
+    jump : tuple
+        (M_prev, n_ox, quarter turns) of :func:`turn_between`.
+    """
+
+    after: object = None
+    jump: tuple = field(default=((), (0, 0, 0), 0))
+
+    def at_precision(self, precision) -> "TurnStep":
+        """Rebuilt from its definition at another precision (the Arb reference)."""
+        return turn_step(self.model.at_precision(precision), self.after.at_precision(precision), self.h,
+                         self.jump)
+
+
+def turn_step(before, after, h: float, jump) -> TurnStep:
+    """A :class:`TurnStep` from the continuous models before and after the turn.
+
+    Parameters
+    ----------
+    before, after : ContinuousModel
+        Models of the orientations before and after (same states).
+    h : float
+        Step, s.
+    jump : tuple
+        (M_prev, n_ox, quarter turns).
+
+    Returns
+    -------
+    TurnStep
+    """
+    base = discretise(before, h)
+    prec = before.precision
+    with prec.context():
+        Phi = _jump_matrix(before, jump, prec) @ base.Phi
+    # the jump acts on the sg columns only, which carry no process noise: Qd, Lq unchanged
+    return TurnStep(Phi=Phi, Qd=base.Qd, H=after.H, R=after.R, E=after.E, h=h, model=before, Lq=base.Lq,
+                    after=after, jump=jump)
+
+
+def turn_schedule(models, matrices, c: int):
+    """A schedule of dwells of ``c`` steps whose last step ends with the turn to the next position.
+
+    Parameters
+    ----------
+    models : sequence of DiscreteModel
+        One per orientation (same states), in the schedule's order.
+    matrices : sequence of (3, 3) int nested tuples
+        The orientations.
+    c : int
+        Steps per dwell, >= 1.
+
+    Returns
+    -------
+    ModelSchedule
+    """
+    from .discretisation import ModelSchedule
+    out, counts = [], []
+    N = len(models)
+    for i, dm in enumerate(models):
+        nxt = (i + 1) % N
+        n_ox, k = turn_between(matrices[i], matrices[nxt])
+        ts = turn_step(dm.model, models[nxt].model, dm.h, (matrices[i], n_ox, k))
+        if c > 1:
+            out += [dm, ts]
+            counts += [c - 1, 1]
+        else:
+            out.append(ts)
+            counts.append(1)
+    return ModelSchedule(tuple(out), tuple(counts))
+
+
+# ------------------------------------------------------------------ the simulator's side
+@dataclass(frozen=True)
+class ImuTruth:
+    """Realised values of the error sources for :func:`gravalign.simulation.simulate`.
+
+    Attributes
+    ----------
+    accel_scale, gyro_scale : (3,) tuples
+        Scale factors per instrument axis (dimensionless).
+    arw : float
+        rad/sqrt(s): white rate noise, constant over each RK4 step dt with sigma arw / sqrt(dt).
+    gnss_sigma, gnss_tau : float
+        Gauss-Markov GNSS position error b (m, s): q_GNSS = q + n + b (so the model's c = -b).
+    gnss_velocity : float
+        m/s: white noise subtracted from J^p.
+    turn_jumps : bool
+        Apply the turn jumps (gyro scale factors times the turn angle).
+    seed : int
+        Seed of the ARW, Gauss-Markov and velocity noises.
+    """
+
+    accel_scale: tuple = (0.0, 0.0, 0.0)
+    gyro_scale: tuple = (0.0, 0.0, 0.0)
+    arw: float = 0.0
+    gnss_sigma: float = 0.0
+    gnss_tau: float = 3600.0
+    gnss_velocity: float = 0.0
+    turn_jumps: bool = True
+    seed: int = 0
+
+
+def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:
+    """A seeded :class:`ImuTruth` with scale factors drawn from the sigmas of ``imu``.
+
+    Parameters
+    ----------
+    imu : ImuErrors
+        The error model.
+    seed : int
+        Seed.
+
+    Returns
+    -------
+    ImuTruth
+    """
+    rng = np.random.default_rng(seed)
+    sa = tuple(float(x) for x in imu.accel_scale * rng.standard_normal(3))
+    sg = tuple(float(x) for x in imu.gyro_scale * rng.standard_normal(3))
+    return ImuTruth(accel_scale=sa, gyro_scale=sg, arw=imu.arw, gnss_sigma=imu.gnss_sigma, gnss_tau=imu.gnss_tau,
+                    gnss_velocity=imu.gnss_velocity, turn_jumps=imu.turn_jumps, seed=int(seed) + 1)
