@@ -50,8 +50,20 @@ import numpy as np
 from .discretisation import DiscreteModel, discretise
 from .validation import check_range
 
-__all__ = ["ImuErrors", "ImuTruth", "parse_imu", "extend_model", "turn_between", "turn_step", "TurnStep",
-           "turn_schedule", "draw_truth", "PPM", "DEG_PER_RTH", "IMU_STATE_GROUPS"]
+__all__ = [
+    "DEG_PER_RTH",
+    "IMU_STATE_GROUPS",
+    "PPM",
+    "ImuErrors",
+    "ImuTruth",
+    "TurnStep",
+    "draw_truth",
+    "extend_model",
+    "parse_imu",
+    "turn_between",
+    "turn_schedule",
+    "turn_step",
+]
 
 PPM = 1e-6                                      #: one part per million
 DEG_PER_RTH = math.pi / 180 / 60                #: 1 deg/sqrt(h) in rad/sqrt(s)
@@ -214,7 +226,7 @@ def _specific_force(exp, prec):
 def _gyro_type(prec, exp):
     """(Q, P): a gyro-type input c (ox) enters dq' as Q c, dp' as P c, beta' as c."""
     from .frames import fixed_base_vectors, skew
-    w, q, p = fixed_base_vectors(exp, prec)
+    _, q, p = fixed_base_vectors(exp, prec)
     return skew(q), skew(p)
 
 
@@ -239,6 +251,7 @@ def extend_model(m, imu: ImuErrors, orientation, prec):
         for ``gnss_velocity``, three white columns on the J^p rows of E (R of full rank).
     """
     from dataclasses import replace as dc_replace
+
     from .frames import fixed_base_vectors, skew
     names = list(m.state_names)
     meas = list(m.meas_names)
@@ -385,7 +398,7 @@ class TurnStep(DiscreteModel):
     after: object = None
     jump: tuple = field(default=((), (0, 0, 0), 0))
 
-    def at_precision(self, precision) -> "TurnStep":
+    def at_precision(self, precision) -> TurnStep:
         """Rebuilt from its definition at another precision (the Arb reference)."""
         return turn_step(self.model.at_precision(precision), self.after.at_precision(precision), self.h,
                          self.jump)

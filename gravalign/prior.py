@@ -153,7 +153,7 @@ class Prior:
         names = list(names)
         diag = np.diag(Prior(**{k: getattr(self, k) for k in _GROUPS}).covariance(exp, names)).copy()
         var = get_variant(variant if variant is not None else exp.variant)
-        w, q, p = fixed_base_vectors(exp)
+        w, q, _ = fixed_base_vectors(exp)
         Q, Om = skew(q), -skew(w)
         W = skew(Q @ w)
         # x0[dq, dp, beta] = T z, z = (beta0, e), cov z = diag(beta^2 I, sigma_q^2)

@@ -35,8 +35,14 @@ import numpy as np
 
 from .validation import check_range
 
-__all__ = ["PriorLimits", "prior_limits", "marks_from_runs", "PRIOR_SCALE", "PRIOR_THRESHOLD",
-           "INITIAL_GROUPS"]
+__all__ = [
+    "INITIAL_GROUPS",
+    "PRIOR_SCALE",
+    "PRIOR_THRESHOLD",
+    "PriorLimits",
+    "marks_from_runs",
+    "prior_limits",
+]
 
 PRIOR_SCALE = 100.0        #: default factor on the prior covariance (variance)
 PRIOR_THRESHOLD = 0.1      #: default growth fraction of the final sigma above which a state is prior-limited

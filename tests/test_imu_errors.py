@@ -10,7 +10,13 @@ import sympy as sp
 import gravalign as ga
 from gravalign.aids import aided_prior, parse_aid
 from gravalign.discretisation import as_schedule
-from gravalign.imu_errors import DEG_PER_RTH, ImuErrors, ImuTruth, parse_imu, turn_between
+from gravalign.imu_errors import (
+    DEG_PER_RTH,
+    ImuErrors,
+    ImuTruth,
+    parse_imu,
+    turn_between,
+)
 from gravalign.kalman import covariance_run, filter_data
 from gravalign.rotation import model_schedule, orientations, parse_rotation
 from gravalign.simulation import markov_sensor_errors, simulate
@@ -128,6 +134,7 @@ def test_noise_type_errors_pass_nis_against_the_simulator():
     K, N = 90, 10
     run = covariance_run(dm, P0, K, keep=True)
     from scipy.spatial.transform import Rotation
+
     from gravalign.frames import fixed_base_vectors
     w, q, p = fixed_base_vectors(EXP)
     rng = np.random.default_rng(7)
@@ -203,6 +210,7 @@ def test_bad_inputs_are_refused_naming_the_parameter(call, needle):
 
 def test_filter_cli_with_every_error_option(capsys):
     import json
+
     from gravalign.cli import main
     assert main(["filter", "--variant", "derived-gradient", "--hours", "1", "--rotation", "z180x180:10min",
                  "--aid", "attitude:1arcsec:mount=5arcsec:tie=0.1arcsec", "--scale-factor", "accel=1ppm,gyro=1ppm",
