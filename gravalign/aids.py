@@ -273,4 +273,20 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.n
     base = [k for k, nm in enumerate(names) if nm not in bias]
     P = np.diag([bias[nm] ** 2 if nm in bias else 0.0 for nm in names])
     P[np.ix_(base, base)] = prior.covariance(exp, [names[k] for k in base], variant=variant)
+    if prior.init == "consistent" and imu is not None and imu.gnss_sigma:
+        # the fix the INS is set at carries the correlated GNSS error too: J(0) = E e needs
+        # dq0 = Q beta0 + e - c0, dp0 = -s W beta0 + s' Omega (e - c0) (c = cq, imu_errors)
+        from .frames import fixed_base_vectors, skew
+        from .variants import get_variant
+        s_eps = get_variant(variant if variant is not None else exp.variant).epsp_sign
+        w = fixed_base_vectors(exp)[0]
+        Om = -skew(w)
+        A = np.eye(len(names))
+        for j in range(3):
+            c = names.index(f"cq{j + 1}")
+            for i in range(3):
+                for grp, val in (("dq", -float(i == j)), ("dp", -s_eps * Om[i, j])):
+                    if f"{grp}{i + 1}" in names:
+                        A[names.index(f"{grp}{i + 1}"), c] = val
+        P = A @ P @ A.T
     return P

@@ -480,6 +480,8 @@ class ImuTruth:
         Apply the turn jumps (gyro scale factors times the turn angle).
     seed : int
         Seed of the ARW, Gauss-Markov and velocity noises.
+    gnss_b0 : 3-tuple or None
+        b(0), m (None: drawn from the stationary law); an INS set at the GNSS fix of t = 0 needs it.
     """
 
     accel_scale: tuple = (0.0, 0.0, 0.0)
@@ -490,6 +492,7 @@ class ImuTruth:
     gnss_velocity: float = 0.0
     turn_jumps: bool = True
     seed: int = 0
+    gnss_b0: tuple | None = None
 
 
 def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:

@@ -326,7 +326,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         b = np.zeros((K + 1, 3))
         if imu.gnss_sigma:                    # exact AR(1) of the Gauss-Markov process on the grid
             a_ = np.exp(-h / imu.gnss_tau)
-            b[0] = imu.gnss_sigma * irng.standard_normal(3)
+            b[0] = imu.gnss_sigma * irng.standard_normal(3) if imu.gnss_b0 is None else _vec3("gnss_b0", imu.gnss_b0)
             for k in range(1, K + 1):
                 b[k] = a_ * b[k - 1] + imu.gnss_sigma * np.sqrt(1 - a_ ** 2) * irng.standard_normal(3)
             J[:, :3] -= b                     # q_gnss = q + n + b

@@ -142,13 +142,14 @@ def test_noise_type_errors_pass_nis_against_the_simulator():
     for r in range(N):
         beta0 = prior.beta * rng.standard_normal(3)
         n0 = 0.1 * rng.standard_normal(3)
+        b0 = imu.gnss_sigma * rng.standard_normal(3)                 # the correlated part of the fix
         C0 = Rotation.from_rotvec(beta0).as_matrix()
         truth = ImuTruth(arw=imu.arw, gnss_sigma=imu.gnss_sigma, gnss_tau=imu.gnss_tau,
-                         gnss_velocity=imu.gnss_velocity, seed=500 + r)
-        sim = simulate(EXP, T=K * EXP.h, dq0=(q + n0) - C0 @ q, dp0=np.cross(w, q + n0) - C0 @ p, beta0=beta0,
+                         gnss_velocity=imu.gnss_velocity, seed=500 + r, gnss_b0=tuple(b0))
+        fix = q + n0 + b0                                             # the INS is set at the GNSS fix
+        sim = simulate(EXP, T=K * EXP.h, dq0=fix - C0 @ q, dp0=np.cross(w, fix) - C0 @ p, beta0=beta0,
                        g=prior.g * rng.standard_normal(3), sensors=markov_sensor_errors(EXP, K * EXP.h, 1.0, seed=r),
                        gravity="computed", seed=900 + r, imu=truth)
-        # the INS is set at the white part of the fix (n0); b(0) is independent of it, as the prior says
         J = sim.residuals(3)
         xh = filter_data(dm, run, J)
         k_ = np.arange(1, K + 1)
@@ -220,3 +221,14 @@ def test_filter_cli_with_every_error_option(capsys):
     assert {"sa3", "sg1", "cq1", "bm2", "ba1"} <= set(out["state_names"])
     assert set(out["prior_limited"]) == set(out["state_names"])
     assert main(["filter", "--scale-factor", "accel=1", "--json"]) == 2
+
+
+def test_consistent_prior_with_correlated_gnss_error_leaves_gnss_noise_only_at_t0():
+    """H P0 H^T = R: the fix the INS is set at carries the Gauss-Markov error c0 too."""
+    imu = ImuErrors(gnss_sigma=0.5, gnss_tau=600.0)
+    m = ga.continuous_model(EXP, imu=imu)
+    P0 = aided_prior(EXP, m.state_names, ga.Prior(init="consistent", beta=1e-4), (), imu=imu)
+    scale = np.max(np.abs(m.H) @ np.abs(P0) @ np.abs(m.H).T)
+    np.testing.assert_allclose(m.H @ P0 @ m.H.T, m.R, atol=1e-14 * scale, rtol=0)
+    P1 = aided_prior(EXP, m.state_names, ga.Prior(beta=1e-4), (), imu=imu)
+    assert np.max(np.abs(m.H @ P1 @ m.H.T - m.R)) > 0.1
