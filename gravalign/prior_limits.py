@@ -22,6 +22,11 @@ eq. (6), which the process noise keeps injecting; scale factors and aid biases: 
 values of random constants) are part of the sensor model and are not scaled; scaling them too
 (``groups=None``) changes the model, e.g. sigma(g3) at 24 h GNSS-only then grows x4.4 with the
 accelerometer prior, because sigma(g3) = 0.098 mGal is set by sigma^f = 1e-6 m/s^2.
+A floor set by a random-constant error's stated sigma (an attitude reference's tie ``ba``, a
+scale factor ``sa``) is found the same way by naming its group, e.g.
+``groups=INITIAL_GROUPS + ("ba",)``: with z180x180:30min, an attitude reference of 1 arcsec and a
+0.1-arcsec tie, sigma(g1) at 24 h is then marked (it is G sigma(tie) = 0.48 mGal with every
+error of :mod:`gravalign.imu_errors` on).
 
 Example (measured, ``derived-gradient``, GNSS only, 24 h, h = 20 s): sigma(g1), sigma(g2)
 are 1.547, 1.541 mGal at sigma0(dq) = 10 m, which is G sigma0(dq) / R = 1.541 mGal; both are

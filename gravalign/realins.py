@@ -16,7 +16,7 @@ Units: SI inside; the tables print mGal (1e-5 m/s^2) and arcsec.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -129,6 +129,9 @@ class TableRow:
         {"g1": bool, ...} (empty without the rank).
     null_space : tuple of dict
         Unobservable directions, {state: coefficient}.
+    prior_limited : dict
+        hour -> (3,) bools, True where sigma(g1..3) is prior-limited
+        (:mod:`gravalign.prior_limits`; empty unless the table was made with ``prior_marks``).
     """
 
     model: str
@@ -141,6 +144,7 @@ class TableRow:
     n: int
     g_estimable: dict
     null_space: tuple
+    prior_limited: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -206,7 +210,9 @@ class AidTable:
         for r in self.rows:
             if variants and r.variant not in variants:
                 continue
-            vals = [f"{x / MGAL:.3g}" for h in hs for x in r.sigma_g[h]]
+            # a prior-limited sigma (table made with prior_marks) is marked "(prior)": not a result
+            vals = [f"{x / MGAL:.3g}" + (" (prior)" if r.prior_limited and r.prior_limited[h][i] else "")
+                    for h in hs for i, x in enumerate(r.sigma_g[h])]
             rk = "" if r.rank is None else f"{r.rank}/{r.n}"
             out.append("| " + " | ".join([r.model, r.config] + vals + [rk]) + " |")
         return "\n".join(out)
@@ -232,7 +238,11 @@ class AidTable:
             if r.config != config:
                 continue
             fmt = lambda a, k: ", ".join(f"{x * k:.3g}" for x in a)   # noqa: E731
-            vals = [fmt(r.sigma_g[h], 1 / MGAL) for h in hs] + [fmt(r.sigma_dq[h], 1.0) for h in hs] + \
+
+            def fmt_g(h, r=r):                        # "(prior)" after a prior-limited sigma(g)
+                return ", ".join(f"{x / MGAL:.3g}" + (" (prior)" if r.prior_limited and r.prior_limited[h][i] else "")
+                                 for i, x in enumerate(r.sigma_g[h]))
+            vals = [fmt_g(h) for h in hs] + [fmt(r.sigma_dq[h], 1.0) for h in hs] + \
                 [fmt(r.sigma_beta[h], 206264.8) for h in hs]
             null = "; ".join("{" + ", ".join(sorted(d)) + "}" for d in r.null_space) or "none"
             out.append("| " + " | ".join([r.model] + vals + [f"{r.rank}/{r.n}", null]) + " |")
@@ -241,17 +251,26 @@ class AidTable:
 
 def _cell(args):
     """One table cell: (label, variant, config, hours, FilterRun sigmas at hours, names, GramianResult)."""
-    exp, lab, var, cfg, hours, prior, dps = args
-    run = run_config(exp, var, cfg, max(hours), prior)[2]
+    exp, lab, var, cfg, hours, prior, dps = args[:7]
+    m, P0, run = run_config(exp, var, cfg, max(hours), prior)
     rk = None
     if dps is not None:
         from .gramian import gramian_observability
         rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
-    return lab, var, cfg, run.at_hours(hours), run.state_names, rk
+    marks = {}
+    if len(args) > 7 and args[7]:                    # prior marks: the same run with the scaled prior
+        from .prior_limits import INITIAL_GROUPS, PRIOR_SCALE, marks_from_runs
+        d = np.array([np.sqrt(PRIOR_SCALE) if nm.rstrip("123") in INITIAL_GROUPS else 1.0 for nm in run.state_names])
+        S2 = covariance_run(m, d[:, None] * P0 * d[None, :], len(run.t) - 1).at_hours(hours)
+        names = list(run.state_names)
+        gi = [names.index(f"g{i}") for i in (1, 2, 3)]
+        marks = {h: tuple(marks_from_runs(["g1", "g2", "g3"], run.at_hours([h])[0][gi], S2[k][gi]).limited[f"g{i}"]
+                          for i in (1, 2, 3)) for k, h in enumerate(hours)}
+    return lab, var, cfg, run.at_hours(hours), run.state_names, rk, marks
 
 
 def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hours=(1.0, 24.0),
-              rank_dps: int | None = 30, prior=None, executor=None) -> AidTable:
+              rank_dps: int | None = 30, prior=None, executor=None, prior_marks: bool = False) -> AidTable:
     """Run every model x configuration (square-root filter, one covariance run each) and its rank.
 
     Parameters
@@ -270,6 +289,9 @@ def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hou
         Prior of the states of eq. (3).
     executor : concurrent.futures.Executor, optional
         Maps the cells (a process pool uses every core).
+    prior_marks : bool
+        Also mark each sigma(g) as prior-limited or not (:mod:`gravalign.prior_limits`: a second
+        run with the initial-condition prior x100 in variance; twice the time).
 
     Returns
     -------
@@ -280,10 +302,10 @@ def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hou
     t0 = time.perf_counter()
     exp = exp or Experiment.paper()
     hours = tuple(float(h) for h in hours)
-    args = [(exp, lab, var, cfg, hours, prior, rank_dps) for lab, var in models for cfg in configs]
+    args = [(exp, lab, var, cfg, hours, prior, rank_dps, prior_marks) for lab, var in models for cfg in configs]
     cells = list(executor.map(_cell, args)) if executor is not None else [_cell(a) for a in args]
     rows = []
-    for lab, var, cfg, S, names, rk in cells:
+    for lab, var, cfg, S, names, rk, marks in cells:
         names = list(names)
 
         def pick(grp, s):
@@ -294,6 +316,6 @@ def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hou
                              sigma_dq={h: pick("dq", S[k]) for k, h in enumerate(hours)},
                              rank=None if rk is None else rk.rank, n=len(names),
                              g_estimable={} if rk is None else rk.g_estimable,
-                             null_space=() if rk is None else tuple(rk.null_space)))
+                             null_space=() if rk is None else tuple(rk.null_space), prior_limited=marks))
     return AidTable(rows=tuple(rows), hours=hours, sigma_f=float(exp.sensors.sig_f[0]), rank_dps=rank_dps,
                     seconds=time.perf_counter() - t0)

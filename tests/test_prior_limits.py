@@ -58,3 +58,17 @@ def test_filter_json_carries_the_marks(capsys):
     assert set(out["prior_limited"]) == set(out["state_names"])
     assert all(isinstance(v, bool) for v in out["prior_limited"].values())
     assert out["prior_limited"]["g1"] is True          # 2 h of GNSS alone: the horizontal g is the prior's
+
+
+def test_aid_table_marks_the_prior_echoes():
+    """The table says which sigma(g) is the prior's: GNSS only, 24 h, g1 and g2 (G sigma0(dq)/R) but
+    not g3; the flip rotation with an attitude reference decides all three from the data."""
+    from gravalign import realins as ri
+    t = ri.aid_table(ga.Experiment.paper(), models=(("realisable", "derived-gradient"),),
+                     configs=(ri.CONFIGS[0], ri.CONFIGS[7]), hours=(24.0,), rank_dps=None, prior_marks=True)
+    assert t.rows[0].prior_limited[24.0] == (True, True, False)
+    assert t.rows[1].prior_limited[24.0] == (False, False, False)
+    md = t.markdown().splitlines()
+    assert md[2].count("(prior)") == 2 and "(prior)" not in md[3]
+    assert "(prior)" not in ri.aid_table(ga.Experiment.paper(), models=(("realisable", "derived-gradient"),),
+                                         configs=(ri.CONFIGS[0],), hours=(1.0,), rank_dps=None).markdown()
