@@ -138,14 +138,16 @@ def _filter(args):
         opts = {"imu": imu} if imu.any else {}
         dm = model_schedule(exp, rot, aids, **opts)
         P0 = aided_prior(exp, dm.state_names, prior, aids, imu=imu)
+        P0s = aided_prior(exp, dm.state_names, prior.scaled(10.0), aids, imu=imu)
         extra = {"aids": [a.label for a in aids], "rotation": rot.label, "imu_errors": imu.label}
     else:
         dm = discrete_model(exp)
         P0 = prior.covariance(exp, dm.state_names)
+        P0s = prior.scaled(10.0).covariance(exp, dm.state_names)
         extra = {}
     run = covariance_run(dm, P0, steps, form=args.form, progress=progress)
-    from .prior_limits import prior_limits        # the data or the prior? (a second run, P0 x 100)
-    extra.update(prior_limits(dm, P0, steps, form=args.form, run=run).as_dict())
+    from .prior_limits import prior_limits        # the data or the prior? (a second run, sigma0 x 10)
+    extra.update(prior_limits(dm, P0, steps, form=args.form, run=run, P0_scaled=P0s).as_dict())
     every = every or max(1, steps // 200)
     idx = list(range(0, steps + 1, every))
     if idx[-1] != steps:

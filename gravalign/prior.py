@@ -105,6 +105,25 @@ class Prior:
                 raise ValueError(f"sigma0[{k}] must be a number in [{lo}, {hi}], got {v!r}") from None
         return cls(**kw)
 
+    def scaled(self, factor: float) -> "Prior":
+        """The same prior with the initial-condition sigmas dq, dp, beta, g times ``factor``
+        (the analyst's free choices; v, f, the sensor model, kept): what
+        :mod:`gravalign.prior_limits` compares against.
+
+        Parameters
+        ----------
+        factor : float
+            Factor on the sigmas, > 0 (the prior covariance scales by factor^2).
+
+        Returns
+        -------
+        Prior
+            Sigmas clipped to :data:`PRIOR_RANGES`; same ``init``.
+        """
+        factor = check_range("prior factor", factor, 1e-6, 1e6)
+        kw = {k: min(getattr(self, k) * factor, PRIOR_RANGES[k][1]) for k in ("dq", "dp", "beta", "g")}
+        return Prior(**kw, v=self.v, f=self.f, init=self.init)
+
     def covariance(self, exp: Experiment, names, variant=None) -> np.ndarray:
         """Prior covariance for the named states (diagonal, or correlated for ``init="consistent"``).
 

@@ -14,10 +14,13 @@ prior); in between, the ratio says how much of the answer is the prior's.  For a
 random constant measured K times with noise variance r the ratio is
 ``sqrt((1/p0 + K/r) / (1/(scale p0) + K/r))`` (closed form; ``tests/test_prior_limits.py``).
 
-What is scaled: by default the prior of the *initial conditions* -- the groups dq, dp, beta,
-g, whose prior sigmas are free choices of the analyst (the paper gives none) -- as
-``D P0 D`` with D = sqrt(scale) on those states and 1 elsewhere (correlations of a consistent
-prior kept).  The sensor errors' sigmas (v, f: the stationary sigma of the Markov processes of
+What is scaled: the prior of the *initial conditions* -- the groups dq, dp, beta, g, whose
+prior sigmas are free choices of the analyst (the paper gives none).  Given a
+:class:`~gravalign.prior.Prior`, the scaled prior is rebuilt from ``prior.scaled(sqrt(scale))``
+(``P0_scaled``; for the consistent prior that scales beta0 and g, while the GNSS error of the
+fix the INS is set at stays the GNSS's); given only a matrix, it is ``D P0 D`` with
+D = sqrt(scale) on those states and 1 elsewhere (exact for a diagonal P0; for a correlated
+P0, D P0 D - P0 need not be positive semidefinite, so pass ``P0_scaled``).  The sensor errors' sigmas (v, f: the stationary sigma of the Markov processes of
 eq. (6), which the process noise keeps injecting; scale factors and aid biases: datasheet
 values of random constants) are part of the sensor model and are not scaled; scaling them too
 (``groups=None``) changes the model, e.g. sigma(g3) at 24 h GNSS-only then grows x4.4 with the
@@ -124,7 +127,7 @@ def marks_from_runs(names, sigma, sigma_scaled, scale: float = PRIOR_SCALE,
 
 
 def prior_limits(model, P0, steps: int, scale: float = PRIOR_SCALE, threshold: float = PRIOR_THRESHOLD,
-                 form: str = "sqrt", run=None, groups=INITIAL_GROUPS) -> PriorLimits:
+                 form: str = "sqrt", run=None, groups=INITIAL_GROUPS, P0_scaled=None) -> PriorLimits:
     """Mark each state's final sigma as decided by the data or by the prior (module docstring).
 
     Parameters
@@ -146,6 +149,8 @@ def prior_limits(model, P0, steps: int, scale: float = PRIOR_SCALE, threshold: f
         The run under P0 if already computed (saves one run).
     groups : sequence of str or None
         State groups (name without the axis digit) whose prior is scaled; None: all of P0.
+    P0_scaled : (n, n) array, optional
+        The scaled prior itself (e.g. from ``Prior.scaled``); then ``groups`` is not used.
 
     Returns
     -------
@@ -157,6 +162,9 @@ def prior_limits(model, P0, steps: int, scale: float = PRIOR_SCALE, threshold: f
     if run is None:
         run = covariance_run(model, P0, steps, form=form)
     names = tuple(model.state_names)
+    if P0_scaled is not None:
+        run2 = covariance_run(model, np.asarray(P0_scaled, dtype=float), steps, form=form)
+        return marks_from_runs(run.state_names, run.sigma[-1], run2.sigma[-1], scale, threshold)
     if groups is None:
         d = np.full(len(names), np.sqrt(scale))
     else:

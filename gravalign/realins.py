@@ -259,9 +259,10 @@ def _cell(args):
         rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
     marks = {}
     if len(args) > 7 and args[7]:                    # prior marks: the same run with the scaled prior
-        from .prior_limits import INITIAL_GROUPS, PRIOR_SCALE, marks_from_runs
-        d = np.array([np.sqrt(PRIOR_SCALE) if nm.rstrip("123") in INITIAL_GROUPS else 1.0 for nm in run.state_names])
-        S2 = covariance_run(m, d[:, None] * P0 * d[None, :], len(run.t) - 1).at_hours(hours)
+        from .prior import Prior
+        from .prior_limits import PRIOR_SCALE, marks_from_runs
+        P0s = aided_prior(exp, m.state_names, (prior or Prior()).scaled(np.sqrt(PRIOR_SCALE)), cfg.aids, variant=var)
+        S2 = covariance_run(m, P0s, len(run.t) - 1).at_hours(hours)
         names = list(run.state_names)
         gi = [names.index(f"g{i}") for i in (1, 2, 3)]
         marks = {h: tuple(marks_from_runs(["g1", "g2", "g3"], run.at_hours([h])[0][gi], S2[k][gi]).limited[f"g{i}"]

@@ -72,3 +72,32 @@ def test_aid_table_marks_the_prior_echoes():
     assert md[2].count("(prior)") == 2 and "(prior)" not in md[3]
     assert "(prior)" not in ri.aid_table(ga.Experiment.paper(), models=(("realisable", "derived-gradient"),),
                                          configs=(ri.CONFIGS[0],), hours=(1.0,), rank_dps=None).markdown()
+
+
+def test_scaled_prior_is_monotone_for_the_consistent_prior():
+    """Prior.scaled keeps P0s - P0 positive semidefinite (a larger prior never gives a smaller
+    posterior: the monotonicity of the Riccati map), where D P0 D does not."""
+    exp = ga.Experiment.paper(variant="derived-gradient")
+    names = ga.discrete_model(exp).state_names
+    pr = ga.Prior(init="consistent", beta=1e-5)
+    P0, P0s = pr.covariance(exp, names), pr.scaled(10.0).covariance(exp, names)
+    ev = np.linalg.eigvalsh(P0s - P0)
+    assert ev.min() > -1e-12 * ev.max()
+    assert pr.scaled(10.0).beta == pytest.approx(1e-4) and pr.scaled(10.0).init == "consistent"
+    with pytest.raises(ValueError, match="prior factor"):
+        pr.scaled(0.0)
+
+
+def test_scaled_prior_with_correlated_gnss_states_where_d_p0_d_fails():
+    from gravalign.aids import aided_prior
+    from gravalign.imu_errors import ImuErrors
+    exp = ga.Experiment.paper(variant="derived-gradient")
+    imu = ImuErrors(gnss_sigma=0.3, gnss_tau=1800.0)
+    names = ga.continuous_model(exp, imu=imu).state_names
+    pr = ga.Prior(init="consistent")
+    P0 = aided_prior(exp, names, pr, (), imu=imu)
+    Ps = aided_prior(exp, names, pr.scaled(10.0), (), imu=imu)
+    ev = np.linalg.eigvalsh(Ps - P0)
+    assert ev.min() > -1e-12 * ev.max()
+    d = np.array([10.0 if nm.rstrip("123") in ("dq", "dp", "beta", "g") else 1.0 for nm in names])
+    assert np.linalg.eigvalsh(d[:, None] * P0 * d[None, :] - P0).min() < -1e-3
