@@ -27,9 +27,11 @@ values of random constants) are part of the sensor model and are not scaled; sca
 accelerometer prior, because sigma(g3) = 0.098 mGal is set by sigma^f = 1e-6 m/s^2.
 A floor set by a random-constant error's stated sigma (an attitude reference's tie ``ba``, a
 scale factor ``sa``) is found the same way by naming its group, e.g.
-``groups=INITIAL_GROUPS + ("ba",)``: with z180x180:30min, an attitude reference of 1 arcsec and a
-0.1-arcsec tie, sigma(g1) at 24 h is then marked (it is G sigma(tie) = 0.48 mGal with every
-error of :mod:`gravalign.imu_errors` on).
+``groups=INITIAL_GROUPS + ("ba",)`` (a diagonal P0): measured with z180x180:30min, an attitude
+reference of 1 arcsec with a 5-arcsec mount and a 0.1-arcsec tie, 1-ppm scale factors and an ARW
+of 0.001 deg/sqrt(h), sigma(g1), sigma(g2) at 24 h are 0.469 mGal (G sigma(tie) = 0.476) and grow
+x9.4, x9.2: marked; sigma(g3) = 0.980 mGal, set by the accelerometer scale factor, grows x1.0001
+(its group ``sa`` would mark it).
 
 Example (measured, ``derived-gradient``, GNSS only, 24 h, h = 20 s): sigma(g1), sigma(g2)
 are 1.547, 1.541 mGal at sigma0(dq) = 10 m, which is G sigma0(dq) / R = 1.541 mGal; both are
