@@ -170,7 +170,7 @@ SUBCOMMANDS = {
     "observability": (_observability, "rank, singular values, null space (50 digits)", [
         ("--dps", dict(type=int, default=50, help="significant digits, in [30, 2000]")),
         ("--tau", dict(type=float, default=None, help="time scale of the Krylov operator, s, in [1e-2, 1] x min(1/u, 30/rho(F)) (default: the top, 1/u)")),
-        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
+        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec] | azimuth:10arcsec (arcsec or rad; bias= is the tie, fixed in ox; mount turns with the IMU)")),
         ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
     "conditioning": (_conditioning, "Fig. 1: lg mu(N) of the operator of eq. (7)", [
         ("--h", dict(type=float, default=100.0, help="step h, s, in [1e-3, 86400] (paper: 100)")),
@@ -184,7 +184,7 @@ SUBCOMMANDS = {
         ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
                                                      "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
-        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
+        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec] | azimuth:10arcsec (arcsec or rad; bias= is the tie, fixed in ox; mount turns with the IMU)")),
         ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
         ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
         ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
