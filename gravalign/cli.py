@@ -122,15 +122,16 @@ def _filter(args):
         from .kalman_arb import parse_mp_form
         parse_mp_form(args.form)
     from .budget import check_budget, estimate_run
-    n = 18 if exp.dims == 3 else 14
-    est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
-                       f"{exp.h:g} s, form {args.form!r})",
-                       *estimate_run(n, 6, steps, args.form, False), "ask for fewer hours or a longer step h")[0]
-    _announce("filter", est)
-    progress = _progress("filter cycle")
     from .imu_errors import parse_imu
     imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
                     turn_jumps=not args.no_turn_jumps)
+    n = (18 if exp.dims == 3 else 14) + len(imu.state_names)
+    t_run, mem = estimate_run(n, 6, steps, args.form, False)
+    est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
+                       f"{exp.h:g} s, form {args.form!r}; two runs, the second for the prior-limited marks)",
+                       2 * t_run, mem, "ask for fewer hours or a longer step h")[0]
+    _announce("filter", est)
+    progress = _progress("filter cycle")
     if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
         from .aids import aided_prior, check_aids
         from .rotation import model_schedule, parse_rotation
