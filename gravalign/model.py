@@ -15,7 +15,13 @@ for every :class:`~gravalign.variants.Variant` and for both dimensions.  Two opt
   fixed in the instrument axes enter eq. (3) as M v and M f (an IMU turned by indexing,
   :mod:`gravalign.rotation`);
 * ``aids`` -- attitude / azimuth references (:mod:`gravalign.aids`): extra measurement rows,
-  and random-constant bias states appended after the 18 (14) states of eq. (6).
+  and random-constant bias states appended after the 18 (14) states of eq. (6);
+* ``imu`` -- the errors of a real IMU and GNSS (:mod:`gravalign.imu_errors`): scale factors,
+  angle random walk, correlated GNSS errors and GNSS velocity noise.
+
+The fixed-base assumption.  J^p = p^ - w x q_GNSS takes the base's velocity as exactly zero, so
+eps^p = s' Omega eps^q and three combinations of the residuals are noise-free (R of rank 3);
+``imu=ImuErrors(gnss_velocity=...)`` drops the assumption (independent noise on J^p).
 """
 from __future__ import annotations
 
