@@ -40,7 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import check_choice, check_range
+from gravalign.params import check_choice, check_range
 
 __all__ = ["ARCSEC", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
 
@@ -265,7 +265,7 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.n
     (n, n) array
         Covariance, SI^2, in the order of ``names``.
     """
-    from .prior import Prior
+    from gravalign.prior import Prior
     prior = prior or Prior()
     bias = {nm: sg for a in check_aids(aids) for nm, sg in a.bias_sigmas.items()}
     if imu is not None:
@@ -276,8 +276,8 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.n
     if prior.init == "consistent" and imu is not None and imu.gnss_sigma:
         # the fix the INS is set at carries the correlated GNSS error too: J(0) = E e needs
         # dq0 = Q beta0 + e - c0, dp0 = -s W beta0 + s' Omega (e - c0) (c = cq, imu_errors)
-        from .frames import fixed_base_vectors, skew
-        from .variants import get_variant
+        from gravalign.frames import fixed_base_vectors, skew
+        from gravalign.variants import get_variant
         s_eps = get_variant(variant if variant is not None else exp.variant).epsp_sign
         w = fixed_base_vectors(exp)[0]
         Om = -skew(w)

@@ -47,8 +47,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .discretisation import DiscreteModel, discretise
-from .validation import check_range
+from gravalign.discretisation import DiscreteModel, discretise
+from gravalign.validation import check_range
 
 __all__ = [
     "DEG_PER_RTH",
@@ -216,7 +216,7 @@ def _rows(names, grp):
 
 def _specific_force(exp, prec):
     """F = -G0(q) - Omega p on the fixed base, in ox (m/s^2): G0 the central field."""
-    from .frames import fixed_base_vectors, skew
+    from gravalign.frames import fixed_base_vectors, skew
     w, q, p = fixed_base_vectors(exp, prec)
     R = prec.num(exp.site.radius)
     gm = prec.num(exp.site.gm)
@@ -225,7 +225,7 @@ def _specific_force(exp, prec):
 
 def _gyro_type(prec, exp):
     """(Q, P): a gyro-type input c (ox) enters dq' as Q c, dp' as P c, beta' as c."""
-    from .frames import fixed_base_vectors, skew
+    from gravalign.frames import fixed_base_vectors, skew
     _, q, p = fixed_base_vectors(exp, prec)
     return skew(q), skew(p)
 
@@ -252,7 +252,7 @@ def extend_model(m, imu: ImuErrors, orientation, prec):
     """
     from dataclasses import replace as dc_replace
 
-    from .frames import fixed_base_vectors, skew
+    from gravalign.frames import fixed_base_vectors, skew
     names = list(m.state_names)
     meas = list(m.meas_names)
     n, l, mu = m.n, m.H.shape[0], m.Gw.shape[1]
@@ -445,7 +445,7 @@ def turn_schedule(models, matrices, c: int):
     -------
     ModelSchedule
     """
-    from .discretisation import ModelSchedule
+    from gravalign.discretisation import ModelSchedule
     out, counts = [], []
     N = len(models)
     for i, dm in enumerate(models):

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Experiment
-from .validation import check_finite, check_range
+from gravalign.params import Experiment
+from gravalign.validation import check_finite, check_range
 
 __all__ = ["Prior", "PRIOR_RANGES", "PRIOR_INITS"]
 
@@ -165,8 +165,8 @@ class Prior:
 
     def _consistent(self, exp: Experiment, names, variant=None) -> np.ndarray:
         """P0 of an INS initialised at the GNSS fix (see ``init`` in the class docstring)."""
-        from .frames import fixed_base_vectors, skew
-        from .variants import get_variant
+        from gravalign.frames import fixed_base_vectors, skew
+        from gravalign.variants import get_variant
         if isinstance(names, str):
             raise ValueError(f"names must be a sequence of state names, got the string {names!r}")
         names = list(names)

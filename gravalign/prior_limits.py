@@ -43,7 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .validation import check_range
+from gravalign.validation import check_range
 
 __all__ = [
     "INITIAL_GROUPS",
@@ -158,7 +158,7 @@ def prior_limits(model, P0, steps: int, scale: float = PRIOR_SCALE, threshold: f
     -------
     PriorLimits
     """
-    from .kalman import covariance_run
+    from gravalign.kalman import covariance_run
     scale = check_range("prior scale", scale, 1.0 + 1e-9, 1e12)
     P0 = np.asarray(P0, dtype=float)
     if run is None:

@@ -20,11 +20,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .aids import aided_prior
-from .kalman import covariance_run
-from .params import Experiment, check_positive
-from .realins_truth import Realisability, aided_truth, realisability
-from .rotation import model_schedule
+from gravalign.aids import aided_prior
+from gravalign.kalman import covariance_run
+from gravalign.params import Experiment, check_positive
+from gravalign.realins_truth import Realisability, aided_truth, realisability
+from gravalign.rotation import model_schedule
 
 __all__ = ["AidConfig", "CONFIGS", "MODELS", "TRUTH_CASES", "TableRow", "AidTable", "run_config", "aid_table",
            "Realisability", "realisability", "aided_truth", "MGAL"]
@@ -255,12 +255,12 @@ def _cell(args):
     m, P0, run = run_config(exp, var, cfg, max(hours), prior)
     rk = None
     if dps is not None:
-        from .gramian import gramian_observability
+        from gravalign.gramian import gramian_observability
         rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
     marks = {}
     if len(args) > 7 and args[7]:                    # prior marks: the same run with the scaled prior
-        from .prior import Prior
-        from .prior_limits import PRIOR_SCALE, marks_from_runs
+        from gravalign.prior import Prior
+        from gravalign.prior_limits import PRIOR_SCALE, marks_from_runs
         P0s = aided_prior(exp, m.state_names, (prior or Prior()).scaled(np.sqrt(PRIOR_SCALE)), cfg.aids, variant=var)
         S2 = covariance_run(m, P0s, len(run.t) - 1).at_hours(hours)
         names = list(run.state_names)

@@ -59,9 +59,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .frames import fixed_base_vectors, skew
-from .params import Experiment, check_finite, check_positive
-from .sensor_errors import SensorErrors, _vec3, linear_state, markov_sensor_errors
+from gravalign.frames import fixed_base_vectors, skew
+from gravalign.params import Experiment, check_finite, check_positive
+from gravalign.sensor_errors import SensorErrors, _vec3, linear_state, markov_sensor_errors
 
 __all__ = ["SensorErrors", "SimulationResult", "simulate", "GRAVITY_MODES", "VARIANT_OF_GRAVITY",
            "linear_state", "markov_sensor_errors", "REALISABLE"]
@@ -191,7 +191,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     dt = h / nsub
     dq0, dp0, beta0, g = (_vec3(n, a) for n, a in (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g)))
     sensors = sensors or SensorErrors.decaying(exp, v0, f0)
-    from .aids import check_aids
+    from gravalign.aids import check_aids
     aids = check_aids(aids)
     aid_bias = dict(aid_bias or {})
     if orientation is None:
@@ -205,7 +205,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     gm = exp.site.gm
     G_true = _central(gm, q) - g
     F_true = -G_true - Om @ p
-    from .imu_errors import ImuTruth
+    from gravalign.imu_errors import ImuTruth
     if imu is not None and not isinstance(imu, ImuTruth):
         raise ValueError(f"imu must be an ImuTruth or None, got {type(imu).__name__}")
     sa = _vec3("imu accel_scale", imu.accel_scale) if imu is not None else np.zeros(3)
@@ -278,7 +278,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
 
     def turn(y, M_prev, M_next):
         """The attitude jump of a finite turn: C -> expm([d x]) C, d = theta M diag(S^g) n (ox)."""
-        from .imu_errors import turn_between
+        from gravalign.imu_errors import turn_between
         n_ox, kq = turn_between(np.rint(M_prev).astype(int), np.rint(M_next).astype(int))
         if kq == 0:
             return y
@@ -334,6 +334,6 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         if imu.gnss_velocity:
             J[:, 3:6] -= imu.gnss_velocity * irng.standard_normal((K + 1, 3))
         info.update(cq=-b, sa=sa, sg=sg)
-    from .frames import STATE_NAMES_3D
+    from gravalign.frames import STATE_NAMES_3D
     return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity,
                             info=info)
