@@ -75,10 +75,12 @@ from gravalign._precision import (
 )
 from gravalign._prior import PRIOR_RANGES, Prior
 from gravalign._variants import VARIANTS, Variant, get_variant, register_variant
+from gravalign.kalman import FilterBreakdown, FilterRun, covariance_run, filter_data, rts_smoother
+from gravalign.units import deg_per_hour, mgal, micro_g
 
 #: the modules and subpackages of the package, imported on first attribute access
 SUBMODULES = ("units", "validation", "budget", "aids", "rotation", "kalman", "observability", "conditioning",
-              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "figures", "explorers",
+              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "imu_errors", "figures", "explorers",
               "gridmap", "lessons", "cli")
 
 

@@ -22,10 +22,7 @@ import numpy as np
 
 from gravalign._variants import get_variant
 from gravalign.units import EARTH_RADIUS, EARTH_RATE, GM
-from gravalign.validation import (
-    RANGES,
-    check_range,
-)
+from gravalign.validation import RANGES, check_range
 
 
 # ---------------------------------------------------------- field checkers

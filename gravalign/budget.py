@@ -108,6 +108,7 @@ def estimate_cost(Ns, dps: int) -> float:
     float
         Seconds.
     """
+
     def at(work):
         return 2e-7 * work ** 2 + max(Ns) * 6e-6 * work + len(Ns) * (3e-3 + 2e-5 * work)
     work = working_digits(dps)

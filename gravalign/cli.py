@@ -112,6 +112,9 @@ def _filter(args):
     every = check_count("every", args.every, minimum=0)
     exp = experiment_from_args(args, h=args.h)
     prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
+    if args.prior != "independent":
+        from dataclasses import replace as dc_replace
+        prior = dc_replace(prior, init=args.prior)     # checked by Prior
     nsteps = hours * 3600.0 / exp.h                 # may be inf for hours ~ 1e308: the budget refuses it
     steps = int(round(nsteps)) if nsteps < 1e18 else 10 ** 18
     if steps < 1:
@@ -119,24 +122,33 @@ def _filter(args):
     from gravalign.kalman import parse_form
     parse_form(args.form)
     from gravalign.budget import check_budget, estimate_run
-    n = 18 if exp.dims == 3 else 14
+    from gravalign.imu_errors import parse_imu
+    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
+                    turn_jumps=not args.no_turn_jumps)
+    n = (18 if exp.dims == 3 else 14) + len(imu.state_names)
+    t_run, mem = estimate_run(n, 6, steps, args.form, False)
     est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
-                       f"{exp.h:g} s, form {args.form!r})",
-                       *estimate_run(n, 6, steps, args.form, False), "ask for fewer hours or a longer step h")[0]
+                       f"{exp.h:g} s, form {args.form!r}; two runs, the second for the prior-limited marks)",
+                       2 * t_run, mem, "ask for fewer hours or a longer step h")[0]
     _announce("filter", est)
     progress = _progress("filter cycle")
-    if args.aid or args.rotation:                   # aids and IMU rotation (gravalign.aids, gravalign.rotation)
+    if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
         from gravalign.aids import aided_prior, check_aids
         from gravalign.rotation import model_schedule, parse_rotation
         aids, rot = check_aids(args.aid), parse_rotation(args.rotation)
-        dm = model_schedule(exp, rot, aids)
-        run = covariance_run(dm, aided_prior(exp, dm.state_names, prior, aids), steps, form=args.form,
-                             progress=progress)
-        extra = {"aids": [a.label for a in aids], "rotation": rot.label}
+        opts = {"imu": imu} if imu.any else {}
+        dm = model_schedule(exp, rot, aids, **opts)
+        P0 = aided_prior(exp, dm.state_names, prior, aids, imu=imu)
+        P0s = aided_prior(exp, dm.state_names, prior.scaled(10.0), aids, imu=imu)
+        extra = {"aids": [a.label for a in aids], "rotation": rot.label, "imu_errors": imu.label}
     else:
         dm = discrete_model(exp)
-        run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=args.form, progress=progress)
+        P0 = prior.covariance(exp, dm.state_names)
+        P0s = prior.scaled(10.0).covariance(exp, dm.state_names)
         extra = {}
+    run = covariance_run(dm, P0, steps, form=args.form, progress=progress)
+    from gravalign.kalman import prior_limits  # the data or the prior? (a second run, sigma0 x 10)
+    extra.update(prior_limits(dm, P0, steps, form=args.form, run=run, P0_scaled=P0s).as_dict())
     every = every or max(1, steps // 200)
     idx = list(range(0, steps + 1, every))
     if idx[-1] != steps:
@@ -159,7 +171,7 @@ SUBCOMMANDS = {
     "observability": (_observability, "rank, singular values, null space (50 digits)", [
         ("--dps", dict(type=int, default=50, help="significant digits, in [30, 2000]")),
         ("--tau", dict(type=float, default=None, help="time scale of the Krylov operator, s, in [1e-2, 1] x min(1/u, 30/rho(F)) (default: the top, 1/u)")),
-        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
+        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec] | azimuth:10arcsec (arcsec or rad; bias= is the tie, fixed in ox; mount turns with the IMU)")),
         ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
     "conditioning": (_conditioning, "Fig. 1: lg mu(N) of the operator of eq. (7)", [
         ("--h", dict(type=float, default=100.0, help="step h, s, in [1e-3, 86400] (paper: 100)")),
@@ -170,9 +182,16 @@ SUBCOMMANDS = {
         ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
         ("--form", dict(default="sqrt", help="; ".join(f"{f.name}: {f.description}" for f in FORMS.values()))),
         ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
+        ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
+                                                     "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
-        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
-        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
+        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec] | azimuth:10arcsec (arcsec or rad; bias= is the tie, fixed in ox; mount turns with the IMU)")),
+        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
+        ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
+        ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
+        ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
+        ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
+        ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),

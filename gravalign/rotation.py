@@ -21,15 +21,16 @@ and unit s, min or h, e.g. ``z180:30min``.
 from __future__ import annotations
 
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from gravalign._discretisation import ModelSchedule, discrete_model
+from gravalign._discretisation import DiscreteModel, ModelSchedule, discrete_model, discretise
+from gravalign.imu_errors import _gyro_type, _rows, turn_between
 from gravalign.validation import check_choice, check_positive, check_range
 
 __all__ = ["ROTATION_KINDS", "ROTATION_GRAMMAR", "RotationSchedule", "parse_rotation", "orientations",
-           "model_schedule"]
+           "model_schedule", "TurnStep", "turn_step", "turn_schedule"]
 
 ROTATION_KINDS = ("none", "z180", "z90", "z180x180")
 ROTATION_GRAMMAR = ("'KIND:DWELL' with KIND one of z180, z90, z180x180 and DWELL a positive number "
@@ -187,7 +188,9 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     precision : Precision or int, optional
         Working precision.
     **options
-        Passed to :func:`~gravalign.continuous_model` (``variant``, ``dims``).
+        Passed to :func:`~gravalign.continuous_model` (``variant``, ``dims``, ``imu``); with
+        ``imu`` gyro scale factors and ``turn_jumps``, the last step of each dwell ends with the
+        turn's attitude jump (:func:`turn_schedule`).
 
     Returns
     -------
@@ -199,4 +202,112 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
         return discrete_model(exp, precision, aids=aids, **options)
     c = rot.steps_per_dwell(exp.h)
     models = tuple(discrete_model(exp, precision, aids=aids, orientation=M, **options) for M in rot.matrices)
+    imu = options.get("imu")
+    if imu is not None and imu.gyro_scale and imu.turn_jumps:   # finite turns: attitude jumps (imu_errors)
+        return turn_schedule(models, rot.matrices, c)
     return ModelSchedule(models, (c,) * len(models))
+
+
+# ------------------------------------------------ turns of a real IMU: the attitude jump of each turn
+def _jump_matrix(model, jump, prec):
+    """I + J: the state jump of a turn, J acting on the sg columns (module docstring)."""
+    M_prev, n_ox, k = jump
+    names = list(model.state_names)
+    N = model.n
+    T = prec.eye(N)
+    if k == 0 or "sg1" not in names:
+        return T
+    Q, P = _gyro_type(prec, model.exp)
+    A = prec.array(M_prev)
+    theta = prec.num(k) * prec.pi / 2
+    ni = A.T @ prec.array(n_ox)                              # turn axis in instrument axes
+    rq, rp, rb = _rows(names, "dq"), _rows(names, "dp"), _rows(names, "beta")
+    for j in range(3):
+        c = names.index(f"sg{j + 1}")
+        d = A[:, j] * (ni[j] * theta)                        # delta beta per unit S^g_j, ox
+        for rows, vec in ((rq, Q @ d), (rp, P @ d), (rb, d)):
+            for i, r in enumerate(rows):
+                if r is not None:
+                    T[r, c] = T[r, c] + vec[i]
+    return T
+
+
+@dataclass(frozen=True)
+class TurnStep(DiscreteModel):
+    """The last step of a dwell, ending with a turn: x(k) = (I + J) Phi x(k-1), measured with the
+    H, R of the orientation after the turn.
+
+    Attributes
+    ----------
+    after : ContinuousModel
+        The model of the orientation after the turn (its H, R, E are used).
+    jump : tuple
+        (M_prev, n_ox, quarter turns) of :func:`turn_between`.
+    """
+
+    after: object = None
+    jump: tuple = field(default=((), (0, 0, 0), 0))
+
+    def at_precision(self, precision) -> TurnStep:
+        """Rebuilt from its definition at another precision (the Arb reference)."""
+        return turn_step(self.model.at_precision(precision), self.after.at_precision(precision), self.h,
+                         self.jump)
+
+
+def turn_step(before, after, h: float, jump) -> TurnStep:
+    """A :class:`TurnStep` from the continuous models before and after the turn.
+
+    Parameters
+    ----------
+    before, after : ContinuousModel
+        Models of the orientations before and after (same states).
+    h : float
+        Step, s.
+    jump : tuple
+        (M_prev, n_ox, quarter turns).
+
+    Returns
+    -------
+    TurnStep
+    """
+    base = discretise(before, h)
+    prec = before.precision
+    with prec.context():
+        Phi = _jump_matrix(before, jump, prec) @ base.Phi
+    # the jump acts on the sg columns only, which carry no process noise: Qd, Lq unchanged
+    return TurnStep(Phi=Phi, Qd=base.Qd, H=after.H, R=after.R, E=after.E, h=h, model=before, Lq=base.Lq,
+                    after=after, jump=jump)
+
+
+def turn_schedule(models, matrices, c: int):
+    """A schedule of dwells of ``c`` steps whose last step ends with the turn to the next position.
+
+    Parameters
+    ----------
+    models : sequence of DiscreteModel
+        One per orientation (same states), in the schedule's order.
+    matrices : sequence of (3, 3) int nested tuples
+        The orientations.
+    c : int
+        Steps per dwell, >= 1.
+
+    Returns
+    -------
+    ModelSchedule
+    """
+    out, counts = [], []
+    N = len(models)
+    for i, dm in enumerate(models):
+        nxt = (i + 1) % N
+        n_ox, k = turn_between(matrices[i], matrices[nxt])
+        ts = turn_step(dm.model, models[nxt].model, dm.h, (matrices[i], n_ox, k))
+        if c > 1:
+            out += [dm, ts]
+            counts += [c - 1, 1]
+        else:
+            out.append(ts)
+            counts.append(1)
+    return ModelSchedule(tuple(out), tuple(counts))
+
+
+# ------------------------------------------------------------------ the simulator's side

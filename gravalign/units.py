@@ -19,7 +19,7 @@ import math
 from gravalign.validation import _as_float
 
 __all__ = ["MGAL", "MICROGAL", "DEG", "ARCSEC", "HOUR", "MINUTE", "DEG_PER_HOUR", "STANDARD_GRAVITY", "MICRO_G",
-           "PPM", "EARTH_RATE", "EARTH_RADIUS", "GM", "deg_per_hour", "mgal", "micro_g"]
+           "PPM", "DEG_PER_RTH", "EARTH_RATE", "EARTH_RADIUS", "GM", "deg_per_hour", "mgal", "micro_g"]
 
 # ------------------------------------------------------------------ conversion factors (to SI)
 MGAL = 1e-5                          #: m/s^2 per mGal (1 Gal = 1 cm/s^2)
@@ -32,6 +32,7 @@ DEG_PER_HOUR = DEG / HOUR            #: rad/s per deg/h
 STANDARD_GRAVITY = 9.80665           #: m/s^2 per g (defines micro-g)
 MICRO_G = 1e-6 * STANDARD_GRAVITY    #: m/s^2 per micro-g
 PPM = 1e-6                           #: dimensionless per part per million
+DEG_PER_RTH = DEG / 60.0             #: rad/sqrt(s) per deg/sqrt(h) (angle random walk)
 
 # ------------------------------------------------------------------ the Earth
 EARTH_RATE = 7.292115e-5             #: rad/s, WGS-84

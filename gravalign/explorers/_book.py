@@ -20,11 +20,7 @@ import numpy as np
 import gravalign as ga
 from gravalign.conditioning import condition_curve
 from gravalign.explorers._core import make_explorer
-from gravalign.explorers._kalman import (
-    _COLOURS,
-    LATITUDES,
-    _span,
-)
+from gravalign.explorers._kalman import _COLOURS, LATITUDES, _span
 from gravalign.explorers._parts import Control, f32
 from gravalign.gridmap import grid_map
 from gravalign.observability import observability

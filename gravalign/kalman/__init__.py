@@ -16,8 +16,16 @@ from gravalign.kalman._linalg import (
     psd_factor,
 )
 from gravalign.kalman._montecarlo import MonteCarloResult, monte_carlo, simulate_linear
+from gravalign.kalman._prior_limits import (
+    INITIAL_GROUPS,
+    PRIOR_SCALE,
+    PRIOR_THRESHOLD,
+    PriorLimits,
+    marks_from_runs,
+    prior_limits,
+)
 from gravalign.kalman._result import FilterRun
 from gravalign.kalman._run import covariance_run, filter_data
 from gravalign.kalman._smoother import rts_smoother
 
-__all__ = ['FLOAT64_FORMS', 'FORMS', 'FilterBreakdown', 'FilterRun', 'FloatSegment', 'Form', 'MonteCarloResult', 'S_RCOND_MIN', 'arb_run', 'covariance_run', 'filter_data', 'float_segments', 'innovation_rcond', 'monte_carlo', 'parse_form', 'parse_mp_form', 'psd_factor', 'rts_smoother', 'simulate_linear']
+__all__ = ['FLOAT64_FORMS', 'FORMS', 'FilterBreakdown', 'FilterRun', 'FloatSegment', 'Form', 'INITIAL_GROUPS', 'MonteCarloResult', 'PRIOR_SCALE', 'PRIOR_THRESHOLD', 'PriorLimits', 'S_RCOND_MIN', 'arb_run', 'covariance_run', 'filter_data', 'float_segments', 'innovation_rcond', 'marks_from_runs', 'monte_carlo', 'parse_form', 'parse_mp_form', 'prior_limits', 'psd_factor', 'rts_smoother', 'simulate_linear']

@@ -15,7 +15,8 @@ from gravalign._discretisation import AnyModel
 from gravalign.budget import check_budget
 from gravalign.kalman._forms import parse_form
 from gravalign.kalman._linalg import _check_P0, float_segments, psd_factor
-from gravalign.kalman._run import FilterRun, covariance_run
+from gravalign.kalman._result import FilterRun
+from gravalign.kalman._run import covariance_run
 from gravalign.validation import check_count, check_seed
 
 
