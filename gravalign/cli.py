@@ -152,6 +152,14 @@ def _figures(args):
     return {"files": files}
 
 
+def _design(args):
+    from .design_solver import solve_attitude_sigma
+    from .validation import check_positive
+    exp = experiment_from_args(args, h=check_positive("h", args.h))
+    return solve_attitude_sigma(exp, variant=exp.variant, rotation=args.rotation, hours=args.hours,
+                                target=args.target, aids=args.aid).as_dict()
+
+
 #: name -> (handler, [(option, keyword arguments of add_argument)])
 SUBCOMMANDS = {
     "model": (_model, "F, H, R, Qc of eqs. (3)-(6)", []),
@@ -172,6 +180,13 @@ SUBCOMMANDS = {
         ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
         ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
         ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:bias=5arcsec] | azimuth:10arcsec (arcsec or rad)")),
+        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
+    "design": (_design, "largest attitude-reference sigma meeting a target on sigma(g1..3) at the horizon", [
+        ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
+        ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0")),
+        ("--target", dict(type=float, default=1e-6, help="target on sigma of g1, g2, g3 at T, m/s^2, in [1e-15, 1]")),
+        ("--aid", dict(action="append", default=[], help="extra aid, repeatable: azimuth:10arcsec; "
+                       "attitude:1arcsec:bias=5arcsec gives the reference's bias (its sigma is only the start)")),
         ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
