@@ -165,7 +165,11 @@ def gramian_observability(exp: Experiment, rotation=None, aids=(), variant=None,
             z = [V[i, j] for i in range(n)]
             vec = [z[i] * D[i] for i in range(n)]
             big = max(abs(x) for x in vec)
-            null_space.append({names[i]: float(vec[i] / big) for i in range(n) if abs(z[i]) > mpmath.mpf(10) ** -12})
+            # a component is kept unless it is round-off of this computation: |z_i| at the rank's own
+            # tolerance relative to the largest of the unit vector z (a fixed 1e-12 dropped the aid
+            # bias states, whose columns are small beside g's: z(ba2) ~ 2e-15 with round-off ~ 1e-56)
+            zbig = max(abs(x) for x in z)
+            null_space.append({names[i]: float(vec[i] / big) for i in range(n) if abs(z[i]) > tol * zbig})
         g_est = {nm: bool((mpmath.sqrt(sum(V[i, j] ** 2 for j in null)) if null else 0) < mpmath.mpf(10) ** -10)
                  for i, nm in enumerate(names) if nm in ("g1", "g2", "g3")}
     return GramianResult(rank=rank, n=n, singular_values=[float(s) for s in sv], null_space=null_space,
