@@ -1,0 +1,28 @@
+"""Benchmark of the design solver (issue #16; run on demand: `python bench/design.py`); prints the
+time and the number of filter runs of each solve, asserts nothing.
+
+Target: one solve <= 20 s on a 2-core machine (``design --variant derived-gradient --rotation
+z180x180:30min --hours 24 --target 1e-6``: the chapter's case).  Each filter run is one 24-h
+square-root covariance run (4320 steps of h = 20 s).
+"""
+import time
+
+import gravalign as ga
+from gravalign.design_solver import solve_attitude_sigma
+
+CASES = (("z180x180:30min", ()), ("z180:30min", ()), (None, ()))
+
+
+def main():
+    exp = ga.Experiment.paper()
+    for rot, aids in CASES:
+        t = time.perf_counter()
+        sol = solve_attitude_sigma(exp, variant="derived-gradient", rotation=rot, hours=24.0, target=1e-6, aids=aids)
+        dt = time.perf_counter() - t
+        root = "out of reach" if sol.attitude_sigma is None else f"{sol.attitude_sigma / ga.aids.ARCSEC:.5g} arcsec"
+        print(f"design {rot or 'fixed IMU'}: {root} ({sol.limiting}), {sol.runs} filter runs, {dt:.2f} s "
+              f"({dt / sol.runs:.2f} s a run); target 20 s")
+
+
+if __name__ == "__main__":
+    main()
