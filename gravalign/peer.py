@@ -32,7 +32,8 @@ import scipy.linalg
 
 from .params import Experiment
 
-__all__ = ["PEER_CASES", "PeerComparison", "inu_comparison", "matched_experiment"]
+__all__ = ["PEER_CASES", "PeerComparison", "inu_comparison", "matched_experiment", "SimulatorDivergence",
+           "inu_simulator_divergence"]
 
 T_NED_ENU = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
 #: case -> (kind, value in inu's body axes NED); the component compared
@@ -218,3 +219,120 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     return PeerComparison(t=t, cases=tuple(cases), peer_dq=out["pdq"], peer_dv=out["pdv"], linear_dq=out["ldq"],
                           linear_dv=out["ldv"], rel_error=out["rel"],
                           rel_error_v=out["relv"], component=out["comp"], x0=out["x0"])
+
+
+@dataclass(frozen=True)
+class SimulatorDivergence:
+    """inu against the nonlinear simulator (``gravity="computed"``), free-inertial 3D, per field.
+
+    Attributes
+    ----------
+    t : (K,) array
+        Times, s.
+    peer_dq : dict
+        Case -> (K, 3) inu position errors (ENU), m.
+    sim_dq : dict
+        Case -> {field: (K, 3)} simulator J^q (ox = ENU), m.
+    divergence : dict
+        Case -> {field: (K,) running max |sim - inu| / running max |inu| over the 3 components}.
+    hours_within : dict
+        Case -> {field: first time (h) after 10 min where the divergence exceeds ``tol``, or the
+        horizon}.
+    tol : float
+        The threshold of ``hours_within``.
+    """
+
+    t: np.ndarray
+    peer_dq: dict
+    sim_dq: dict
+    divergence: dict
+    hours_within: dict
+    tol: float
+
+
+def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: float = 1.0, every: int = 60,
+                             cases=tuple(PEER_CASES), fields=("central", "normal"), tol: float = 0.02) -> SimulatorDivergence:
+    """How long the nonlinear simulator follows free-inertial inu in 3D, with the central field of the
+    matched sphere and with the WGS-84 normal gravitation (:mod:`gravalign.normal_gravity`).
+
+    Both mechanisations evaluate gravity at their own computed position; the errors are injected
+    one at a time as in :func:`inu_comparison` (constant sensor biases; a tilt with position and
+    velocity right at t = 0, i.e. dq0 = -(C - I) q, dp0 = -(C - I) p, exact).
+
+    Parameters
+    ----------
+    hours : float
+        Horizon, h.
+    latitude : float
+        Geodetic latitude, deg.
+    dt : float
+        inu's step, s.
+    every : int
+        Keep every ``every``-th inu sample (the simulator's output step is ``every * dt``).
+    cases : sequence of str
+        Keys of :data:`PEER_CASES`.
+    fields : sequence of str
+        Simulator fields (``"central"``, ``"normal"``).
+    tol : float
+        Threshold of ``hours_within``.
+
+    Returns
+    -------
+    SimulatorDivergence
+    """
+    import inu
+    import r3f
+    from scipy.spatial.transform import Rotation
+
+    from .sensor_errors import SensorErrors
+    from .simulation import simulate
+    from .normal_gravity import normal_field
+    lat = np.radians(latitude)
+    K = int(round(hours * 3600 / dt)) + 1
+    llh = np.tile([lat, 0.0, 0.0], (K, 1))
+    fb, wb = inu.mech_inv(llh, np.zeros((K, 3)), dt)
+    exp = matched_experiment(latitude)
+    Mr, Nr = _radii(lat)
+    base_llh, _, _ = inu.mech(fb, wb, llh[0], np.zeros(3), np.zeros(3), dt, show_progress=False)
+    idx = np.arange(0, K, every)
+    t = idx * dt
+    h_out = every * dt
+    from .frames import fixed_base_vectors
+    w = fixed_base_vectors(exp)[0]
+    pdq_all, sdq_all, div_all, within = {}, {}, {}, {}
+    for case in cases:
+        kind, val = PEER_CASES[case]
+        val = np.array(val, dtype=float)
+        f, wv, rpy0 = fb.copy(), wb.copy(), np.zeros(3)
+        v0, f0, beta0 = np.zeros(3), np.zeros(3), np.zeros(3)
+        if kind == "f":
+            f = f + val
+            f0 = T_NED_ENU @ val
+        elif kind == "w":
+            wv = wv + val
+            v0 = T_NED_ENU @ val
+        else:
+            rpy0 = val
+            Cn = r3f.rpy_to_dcm(rpy0).T
+            beta0 = Rotation.from_matrix(T_NED_ENU @ Cn @ T_NED_ENU.T).as_rotvec()
+        llh_t, _, _ = inu.mech(f, wv, llh[0], np.zeros(3), rpy0, dt, show_progress=False)
+        d = llh_t[idx] - base_llh[idx]
+        pdq = np.column_stack([d[:, 1] * Nr * np.cos(lat), d[:, 0] * Mr, d[:, 2]])
+        sens = SensorErrors(v=lambda s, v0=v0: v0, f=lambda s, f0=f0: f0)
+        C0 = Rotation.from_rotvec(beta0).as_matrix()
+        sdq, div, wi = {}, {}, {}
+        for fld in fields:
+            q = normal_field(latitude, 0.0).q if fld == "normal" else fixed_base_vectors(exp)[1]
+            p = np.cross(w, q)
+            sim = simulate(exp, t[-1], h=h_out, dq0=-(C0 - np.eye(3)) @ q, dp0=-(C0 - np.eye(3)) @ p, beta0=beta0,
+                           sensors=sens, gravity="computed", gnss_noise=False, field=fld)
+            sd = sim.J_clean[:len(t), :3]
+            err = np.maximum.accumulate(np.abs(sd - pdq).max(axis=1))
+            ref = np.maximum.accumulate(np.abs(pdq).max(axis=1))
+            r = np.where(ref > 0, err / np.where(ref > 0, ref, 1.0), 0.0)
+            sdq[fld], div[fld] = sd, r
+            bad = np.nonzero((r > tol) & (t >= 600.0))[0]    # the first minutes: inu's inverse mechanisation
+            wi[fld] = float(t[bad[0]] / 3600) if len(bad) else float(t[-1] / 3600)   # is not exact
+
+        pdq_all[case], sdq_all[case], div_all[case], within[case] = pdq, sdq, div, wi
+    return SimulatorDivergence(t=t, peer_dq=pdq_all, sim_dq=sdq_all, divergence=div_all, hours_within=within, tol=tol)

@@ -126,7 +126,7 @@ def _central(gm, r):
 def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0), dp0=(0, 0, 0),
              beta0=(0, 0, 0), g=(0, 0, 0), sensors: SensorErrors | None = None, v0=(0, 0, 0), f0=(0, 0, 0),
              gravity: str = "true-position", gnss_noise: bool = True, seed: int = 0, dt: float | None = None,
-             form: str = "error", orientation=None, aids=(), aid_bias=None) -> SimulationResult:
+             form: str = "error", orientation=None, aids=(), aid_bias=None, field: str = "central") -> SimulationResult:
     """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
 
     Parameters
@@ -163,6 +163,12 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         Attitude / azimuth references appended to J.
     aid_bias : dict, optional
         Bias state name (e.g. "ba1") -> value, rad (default 0).
+    field : {"central", "normal"}
+        G0: the central field -GM r / |r|^3 with the base at q = (0, 0, R) (the model's sphere), or
+        the WGS-84 normal gravitation about the geodetic site at ``exp``'s latitude, height 0
+        (:func:`gravalign.normal_gravity.normal_field`, boule; q its geocentric position in ox).
+        With "normal", :func:`gravalign.normal_gravity.normal_experiment` gives the matching
+        Earth rate.
 
     Returns
     -------
@@ -193,18 +199,30 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     else:
         orient = orientation.at if hasattr(orientation, "at") else orientation
 
+    if field not in ("central", "normal"):
+        raise ValueError(f"field must be 'central' or 'normal', got {field!r}")
     w, q, p = fixed_base_vectors(exp)
-    Om = -skew(w)
     gm = exp.site.gm
-    G_true = _central(gm, q) - g
+    if field == "normal":
+        from .normal_gravity import normal_field
+        nf = normal_field(exp.site.latitude, 0.0)
+        q = nf.q.copy()
+        p = np.cross(w, q)
+
+        def G0f(gm, r):
+            return nf.gravitation(r)
+    else:
+        G0f = _central
+    Om = -skew(w)
+    G_true = G0f(gm, q) - g
     F_true = -G_true - Om @ p
 
     def G_hat(C, qhat):
         if gravity == "true-position":
-            return _central(gm, C @ q)
+            return G0f(gm, C @ q)
         if gravity == "computed":
-            return _central(gm, qhat)
-        return _central(gm, q)
+            return G0f(gm, qhat)
+        return G0f(gm, q)
 
     if form == "error":
         def rhs(t, y, M):
