@@ -239,7 +239,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
                      f"correlated with {state} (rho = {rho:+.3f}) at the horizon")
     elif x0 == hi_x:
         return _no_reference(sig, target, cache, t0, setup)
-    # bracket by secant steps in log-log (slope 1 at first), at least doubling the step each time
+    # bracket by secant steps in log-log (slope 1 at first)
     d = -1.0 if f0 > 0 else 1.0
     xa, fa, dx = x0, f0, d * max(1.2 * abs(f0), 0.05)
     for _ in range(60):
@@ -253,7 +253,9 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
             break
         slope = (fb - fa) / (xb - xa)
         prop = abs(1.2 * fb / slope) if slope > 1e-6 else math.inf
-        dx = d * max(min(prop, hi_x - lo_x), 2 * abs(dx))
+        # the secant's step, at least doubling, at most x8 and 3 (a factor 20 in sigma): a flat
+        # stretch (a component at its floor) must not throw the bracket across the whole range
+        dx = d * min(max(prop, 2 * abs(dx)), 8 * abs(dx), 3.0)
         xa, fa = xb, fb
     a, b = sorted((xa, xb))
     root_x = brentq(F, a, b, xtol=rtol / 4, rtol=4 * np.finfo(float).eps, maxiter=100)
