@@ -286,7 +286,7 @@ def _most_correlated(exp, variant, rot, bias, rest, hours, prior, errors, comp):
     """The state (not g) most correlated with ``comp`` at the horizon with a perfect reference,
     and the coefficient (Joseph-form covariance of the final step)."""
     cfg = AidConfig("", None if rot.kind == "none" else rot, (Aid("attitude", SIGMA_MIN, bias),) + rest)
-    m, P0, run = run_config(exp, variant, cfg, hours, prior, form="sqrt", keep=True, **errors)
+    m, _, run = run_config(exp, variant, cfg, hours, prior, form="sqrt", keep=True, **errors)
     P = run.P_post[-1]
     names = list(m.state_names)
     i = names.index(comp)

@@ -251,7 +251,8 @@ class SimulatorDivergence:
 
 
 def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: float = 1.0, every: int = 60,
-                             cases=tuple(PEER_CASES), fields=("central", "normal"), tol: float = 0.02) -> SimulatorDivergence:
+                             cases=tuple(PEER_CASES), fields=("central", "normal"),
+                             tol: float = 0.02) -> SimulatorDivergence:
     """How long the nonlinear simulator follows free-inertial inu in 3D, with the central field of the
     matched sphere and with the WGS-84 normal gravitation (:mod:`gravalign.normal_gravity`).
 
@@ -284,9 +285,9 @@ def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: flo
     import r3f
     from scipy.spatial.transform import Rotation
 
+    from .normal_gravity import normal_field
     from .sensor_errors import SensorErrors
     from .simulation import simulate
-    from .normal_gravity import normal_field
     lat = np.radians(latitude)
     K = int(round(hours * 3600 / dt)) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))

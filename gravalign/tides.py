@@ -67,11 +67,6 @@ def times_utc(start, hours: float, step_s: float) -> np.ndarray:
     return d0 + np.arange(k + 1) * step_s / 86400.0
 
 
-def _rot_x(a):
-    c, s = np.cos(a), np.sin(a)
-    return c, s
-
-
 def moon_sun_ecef(days) -> tuple:
     """Geocentric Earth-fixed positions of the Moon and the Sun, m, each (K, 3).
 
@@ -309,7 +304,7 @@ def tide_effect(exp=None, variant: str = "derived-gradient", rotation="z180x180:
     from .params import Experiment
     from .realins import AidConfig, run_config
     exp = exp or Experiment.paper()
-    m, P0, run = run_config(exp, variant, AidConfig("", rotation, tuple(aids)), hours, keep=True)
+    m, _, run = run_config(exp, variant, AidConfig("", rotation, tuple(aids)), hours, keep=True)
     K = len(run.gains)
     days = times_utc(start, hours, exp.h)
     mid = days[:-1] + 0.5 * exp.h / 86400.0

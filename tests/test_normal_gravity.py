@@ -5,8 +5,8 @@ import pytest
 
 pytest.importorskip("boule")
 
-from gravalign.normal_gravity import _potential, normal_experiment, normal_field  # noqa: E402
-from gravalign.simulation import simulate  # noqa: E402
+from gravalign.normal_gravity import _potential, normal_experiment, normal_field
+from gravalign.simulation import simulate
 
 A, E2 = 6378137.0, 6.69437999014e-3          # WGS-84 semi-major axis, first eccentricity squared
 F_WGS, GM_WGS, OM_WGS = 1 / 298.257223563, 3.986004418e14, 7.292115e-5

@@ -4,8 +4,15 @@ import numpy as np
 import pytest
 
 import gravalign as ga
-from gravalign.psi_model import (deflection_mgal, eigen_periods, longitude_direction, mgal_to_deflection_arcsec,
-                                 psi_equivalence, psi_model_matrix, psi_transform)
+from gravalign.psi_model import (
+    deflection_mgal,
+    eigen_periods,
+    longitude_direction,
+    mgal_to_deflection_arcsec,
+    psi_equivalence,
+    psi_model_matrix,
+    psi_transform,
+)
 from gravalign.rotation import orientations
 
 
