@@ -198,6 +198,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
 
     def sig(s):
         """(3,) sigma(g) at the horizon with reference sigma s (rad), cached."""
+        s = float(f"{s:.13g}")                    # exp(log(s)) is not always s: one run per value
         if s not in cache:
             cfg = AidConfig("", None if rot.kind == "none" else rot, (Aid("attitude", s, bias),) + rest)
             try:
@@ -239,29 +240,41 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
                      f"correlated with {state} (rho = {rho:+.3f}) at the horizon")
     elif x0 == hi_x:
         return _no_reference(sig, target, cache, t0, setup)
-    # bracket by secant steps in log-log (slope 1 at first)
+    # bracket the root.  Each guess comes from the variance model sigma_i^2 = a_i + b_i s^2 per
+    # component (independent information adds: a floor a_i, and a share of the reference growing
+    # like s^2), fitted through the two nearest runs; the guess is pushed 2 % past the predicted
+    # root so that it lands on the far side.  Where the fit fails (b_i <= 0), a secant step of
+    # slope 1 in log-log, growing at most x8 a time and by at most a factor 20 in sigma.
     d = -1.0 if f0 > 0 else 1.0
-    xa, fa, dx = x0, f0, d * max(1.2 * abs(f0), 0.05)
+    pts = [(x0, f0)] + ([(lo_x, F(lo_x))] if floor is not None else [])
+    dx = d * max(1.2 * abs(f0), 0.05)
     for _ in range(60):
-        xb = min(max(xa + dx, lo_x), hi_x)
+        # fit through the two runs nearest the target; the floor run only while there is no other
+        runs_ = sorted((p for p in pts if p[0] != lo_x), key=lambda p: abs(p[1]))
+        near = runs_[1] if len(runs_) > 1 else ((lo_x, None) if floor is not None else None)
+        xa = runs_[0][0]
+        pred = _variance_guess(sig, target, xa, near[0]) if near is not None else None
+        if pred is not None:
+            xb = pred + d * 0.03
+        else:
+            xb = xa + dx
+            dx = d * min(2 * abs(dx), 8 * abs(dx), 3.0)
+        xb = min(max(xb, lo_x), hi_x)
+        if xb in [x for x, _ in pts]:
+            xb = min(max(xa + dx, lo_x), hi_x)
+            dx *= 2
         fb = F(xb)
+        pts.append((xb, fb))
         if (fb > 0) != (f0 > 0):
             break
         if xb == hi_x:                           # met even at SIGMA_MAX
             return _no_reference(sig, target, cache, t0, setup)
-        if xb == lo_x:                           # cannot happen: the floor was checked to meet
-            break
-        slope = (fb - fa) / (xb - xa)
-        prop = abs(1.2 * fb / slope) if slope > 1e-6 else math.inf
-        # the secant's step, at least doubling, at most x8 and 3 (a factor 20 in sigma): a flat
-        # stretch (a component at its floor) must not throw the bracket across the whole range
-        dx = d * min(max(prop, 2 * abs(dx)), 8 * abs(dx), 3.0)
-        xa, fa = xb, fb
-    a, b = sorted((xa, xb))
-    root_x = brentq(F, a, b, xtol=rtol / 4, rtol=4 * np.finfo(float).eps, maxiter=100)
-    # brentq returns a point within xtol of the root on either side; take the side that meets
-    s = math.exp(root_x)
-    root = s if max(sig(s)) <= target else s * math.exp(-rtol / 4)
+    # the tightest bracket the runs give: the largest sigma that meets, the smallest that misses
+    a = max(x for x, f in pts if f <= 0)
+    b = min(x for x, f in pts if f > 0)
+    brentq(F, a, b, xtol=rtol, rtol=4 * np.finfo(float).eps, maxiter=100)
+    # brentq stops with a bracket narrower than xtol: its largest run that meets is the root
+    root = max(k for k, g in cache.items() if max(g) <= target)
     g = sig(root)
     inside, outside = check(root * 0.99), check(root * 1.01)
     return DesignSolution(reachable=True, attitude_sigma=root, target=target, sigma_g=g,
@@ -271,6 +284,21 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
                           note=f"largest reference sigma meeting {target / 1e-5:.4g} mGal on g1, g2, g3: "
                                f"{root / ARCSEC:.4g} arcsec (limited by {G_NAMES[int(np.argmax(g))]}); "
                                f"x0.99 meets: {inside.meets}, x1.01 meets: {outside.meets}")
+
+
+def _variance_guess(sig, target, xa, xb):
+    """ln of the root predicted by sigma_i^2 = a_i + b_i s^2 through the runs at e^xa, e^xb
+    (None when no component gives a usable fit)."""
+    sa, sb = math.exp(xa), math.exp(xb)
+    if sa == sb:
+        return None
+    ga, gb = np.array(sig(sa)), np.array(sig(sb))
+    b = (ga ** 2 - gb ** 2) / (sa ** 2 - sb ** 2)
+    a = ga ** 2 - b * sa ** 2
+    roots = [math.sqrt((target ** 2 - ai) / bi) for ai, bi in zip(a, b) if bi > 0 and target ** 2 > ai]
+    if not roots or any(bi > 0 and target ** 2 <= ai for ai, bi in zip(a, b)):
+        return None
+    return math.log(min(roots))
 
 
 def _no_reference(sig, target, cache, t0, setup):
