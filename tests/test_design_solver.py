@@ -78,3 +78,14 @@ def test_cli_bad_input_exits_2(capsys, argv):
     rc = main(["design", "--variant", "derived-gradient", "--hours", "1", *argv, "--json"])
     err = capsys.readouterr().err
     assert rc == 2 and err.startswith("error: ") and "Traceback" not in err
+
+
+def test_cli_design_json_matches_the_library(capsys, solution):
+    import json
+    rc = main(["design", "--variant", "derived-gradient", "--rotation", ROT, "--hours", str(HOURS), "--h", "60",
+               "--target", str(TARGET), "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert rc == 0 and out["reachable"] is True
+    assert out["attitude_sigma_arcsec"] == pytest.approx(solution.attitude_sigma / ARCSEC, rel=1e-12)
+    assert out["inside"]["meets"] is True and out["outside"]["meets"] is False
+    assert out["setup"]["rotation"] == solution.setup["rotation"]
