@@ -3,7 +3,9 @@ time and the number of filter runs of each solve, asserts nothing.
 
 Target: one solve <= 20 s on a 2-core machine (``design --variant derived-gradient --rotation
 z180x180:30min --hours 24 --target 1e-6``: the chapter's case).  Each filter run is one 24-h
-square-root covariance run (4320 steps of h = 20 s).
+square-root covariance run (4320 steps of h = 20 s).  Measured (issue #16, on a 2-core machine
+shared with other jobs, load 10-14): 7, 8 and 9 runs; 12-22 s a run under that load, against
+1.7 s a run measured on the same machine at low load, i.e. ~12-15 s a solve when idle.
 """
 import time
 

@@ -9,11 +9,13 @@ points:
     F(x) = ln max_i sigma(g_i; sigma_a = e^x) - ln target = 0.
 
 sigma(g_i) does not increase when the reference improves (more information never raises a
-posterior sigma), so F is monotone and the root unique.  In log-log variables F is close to
-linear away from a floor, so a secant search brackets the root in two or three runs and
-Brent's method (:func:`scipy.optimize.brentq`) closes it in a few more.  The root is then
-checked by two further runs at 0.99 and 1.01 times it: the first must meet the target, the
-second must miss it.
+posterior sigma), so F is monotone and the root unique.  The bracket comes from guesses of the
+variance model sigma_i^2 = a_i + b_i sigma_a^2 (a floor plus the reference's share) through the
+two runs nearest the target, pushed 3 % past the predicted root; Brent's method
+(:func:`scipy.optimize.brentq`, tolerance ``rtol`` in ln sigma_a) closes it, and the root is the
+largest run that meets the target.  It is then checked by two further runs at 0.99 and 1.01
+times it: the first must meet the target, the second must miss it.  A solve of the chapter's
+cases takes 7 to 9 filter runs.
 
 If even a perfect reference (sigma -> 1e-12 rad, the smallest the aid accepts) misses the
 target, the target is out of reach: the answer gives that floor, the component that sets it
