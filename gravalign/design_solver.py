@@ -32,10 +32,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .aids import ARCSEC, Aid, check_aids
-from .params import Experiment, check_positive
-from .realins import AidConfig, run_config
-from .rotation import parse_rotation
+from gravalign.aids import ARCSEC, Aid, check_aids
+from gravalign.params import Experiment, check_positive
+from gravalign.realins import AidConfig, run_config
+from gravalign.rotation import parse_rotation
 
 __all__ = ["DesignCheck", "DesignSolution", "solve_attitude_sigma", "SIGMA_MIN", "SIGMA_MAX"]
 
@@ -180,7 +180,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
     """
     from scipy.optimize import brentq
 
-    from .validation import check_range
+    from gravalign.validation import check_range
     t0 = time.perf_counter()
     exp = exp or Experiment.paper()
     hours = check_positive("hours", hours)

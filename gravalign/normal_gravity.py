@@ -113,7 +113,7 @@ def normal_field(latitude: float = 45.0, height: float = 0.0) -> NormalField:
     -------
     NormalField
     """
-    from .validation import check_range
+    from gravalign.validation import check_range
     latitude = check_range("latitude", latitude, -89.0, 89.0)
     height = check_range("height", height, -1e4, 1e5)
     import boule
@@ -213,7 +213,7 @@ def normal_experiment(latitude: float = 45.0, height: float = 0.0, **changes):
     -------
     Experiment
     """
-    from .params import Experiment
+    from gravalign.params import Experiment
     nf = normal_field(latitude, height)
     return Experiment.paper(latitude=latitude, radius=float(np.linalg.norm(nf.q)), earth_rate=nf.omega,
                             gm=nf.gm, **changes)

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .params import Experiment
+from gravalign.params import Experiment
 
 __all__ = ["PEER_CASES", "PeerComparison", "inu_comparison", "matched_experiment", "SimulatorDivergence",
            "inu_simulator_divergence"]
@@ -159,7 +159,7 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     import r3f
     from scipy.spatial.transform import Rotation
 
-    from .model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
+    from gravalign.model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
     lat = np.radians(latitude)
     K = int(round(hours * 3600 / dt)) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
@@ -285,9 +285,9 @@ def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: flo
     import r3f
     from scipy.spatial.transform import Rotation
 
-    from .normal_gravity import normal_field
-    from .sensor_errors import SensorErrors
-    from .simulation import simulate
+    from gravalign.normal_gravity import normal_field
+    from gravalign.sensor_errors import SensorErrors
+    from gravalign.simulation import simulate
     lat = np.radians(latitude)
     K = int(round(hours * 3600 / dt)) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
@@ -298,7 +298,7 @@ def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: flo
     idx = np.arange(0, K, every)
     t = idx * dt
     h_out = every * dt
-    from .frames import fixed_base_vectors
+    from gravalign.frames import fixed_base_vectors
     w = fixed_base_vectors(exp)[0]
     pdq_all, sdq_all, div_all, within = {}, {}, {}, {}
     for case in cases:

@@ -42,8 +42,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import fixed_base_vectors, skew
-from .params import Experiment
+from gravalign.frames import fixed_base_vectors, skew
+from gravalign.params import Experiment
 
 __all__ = ["psi_transform", "psi_model_matrix", "PsiEquivalence", "psi_equivalence", "EigenPeriods",
            "eigen_periods", "LongitudeDirection", "longitude_direction", "longitude_null_vector",
@@ -161,7 +161,7 @@ def psi_equivalence(exp: Experiment, variant: str = "derived-gradient", orientat
     -------
     PsiEquivalence
     """
-    from .model import continuous_model
+    from gravalign.model import continuous_model
     exp = _check_3d(exp)
     m = continuous_model(exp, variant=variant, orientation=orientation)
     T = psi_transform(exp)
@@ -213,7 +213,7 @@ def eigen_periods(exp: Experiment, variant: str = "derived-gradient") -> EigenPe
     -------
     EigenPeriods
     """
-    from .model import continuous_model
+    from gravalign.model import continuous_model
     exp = _check_3d(exp)
     m = continuous_model(exp, variant=variant)
     if not m.variant.gravity_gradient:
@@ -317,7 +317,7 @@ def longitude_direction(exp: Experiment, aids=("attitude:1arcsec:bias=5arcsec",)
     -------
     LongitudeDirection
     """
-    from .gramian import gramian_observability
+    from gravalign.gramian import gramian_observability
     exp = _check_3d(exp)
     r = gramian_observability(exp, None, aids, variant=variant, dps=dps)
     if len(r.null_space) != 1:
@@ -353,7 +353,7 @@ def deflection_mgal(arcsec, gravity: float | None = None, exp: Experiment | None
     float
         mGal.
     """
-    from .validation import check_nonnegative, check_positive
+    from gravalign.validation import check_nonnegative, check_positive
     a = check_nonnegative("arcsec", arcsec)
     G = check_positive("gravity", gravity) if gravity is not None else _g0(exp or Experiment.paper())
     return G * a * ARCSEC / 1e-5
@@ -376,5 +376,5 @@ def mgal_to_deflection_arcsec(mgal, gravity: float | None = None, exp: Experimen
     float
         arcsec.
     """
-    from .validation import check_nonnegative
+    from gravalign.validation import check_nonnegative
     return check_nonnegative("mgal", mgal) / deflection_mgal(1.0, gravity, exp)

@@ -58,7 +58,7 @@ def times_utc(start, hours: float, step_s: float) -> np.ndarray:
     (K+1,) array
         Days since J2000.0.
     """
-    from .validation import check_positive
+    from gravalign.validation import check_positive
     if not isinstance(start, _dt.datetime):
         raise ValueError(f"start must be a datetime.datetime (UTC), got {type(start).__name__}")
     hours, step_s = check_positive("hours", hours), check_positive("step_s", step_s)
@@ -140,7 +140,7 @@ def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6
     (K, 3) array
         m/s^2; up positive (against gravity: a tide that lightens the site is positive a3).
     """
-    from .validation import check_positive, check_range
+    from gravalign.validation import check_positive, check_range
     latitude = check_range("latitude", latitude, -90.0, 90.0)
     longitude = check_range("longitude", longitude, -180.0, 360.0)
     radius = check_positive("radius", radius)
@@ -300,9 +300,9 @@ def tide_effect(exp=None, variant: str = "derived-gradient", rotation="z180x180:
     -------
     TideEffect
     """
-    from .kalman_linalg import float_segments
-    from .params import Experiment
-    from .realins import AidConfig, run_config
+    from gravalign.kalman_linalg import float_segments
+    from gravalign.params import Experiment
+    from gravalign.realins import AidConfig, run_config
     exp = exp or Experiment.paper()
     m, _, run = run_config(exp, variant, AidConfig("", rotation, tuple(aids)), hours, keep=True)
     K = len(run.gains)
@@ -352,7 +352,7 @@ def tide_residuals(model, steps: int, tide_mid) -> np.ndarray:
     (steps + 1, m) array
         J[0] = 0.
     """
-    from .kalman_linalg import float_segments
+    from gravalign.kalman_linalg import float_segments
     segs, sch = float_segments(model)
     seq = sch.segments(steps)
     names = list(sch.state_names)
