@@ -80,7 +80,7 @@ from gravalign.units import deg_per_hour, mgal, micro_g
 
 #: the modules and subpackages of the package, imported on first attribute access
 SUBMODULES = ("units", "validation", "budget", "aids", "rotation", "kalman", "observability", "conditioning",
-              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "imu_errors", "figures", "explorers",
+              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "imu_errors", "gravity", "figures", "explorers",
               "gridmap", "lessons", "cli")
 
 

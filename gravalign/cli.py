@@ -164,6 +164,14 @@ def _figures(args):
     return {"files": files}
 
 
+def _design(args):
+    from gravalign.realins import solve_attitude_sigma
+    from gravalign.validation import check_positive
+    exp = experiment_from_args(args, h=check_positive("h", args.h))
+    return solve_attitude_sigma(exp, variant=exp.variant, rotation=args.rotation, hours=args.hours,
+                                target=args.target, aids=args.aid).as_dict()
+
+
 #: name -> (handler, [(option, keyword arguments of add_argument)])
 SUBCOMMANDS = {
     "model": (_model, "F, H, R, Qc of eqs. (3)-(6)", []),
@@ -192,6 +200,13 @@ SUBCOMMANDS = {
         ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
         ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
         ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
+    "design": (_design, "largest attitude-reference sigma meeting a target on sigma(g1..3) at the horizon", [
+        ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
+        ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0")),
+        ("--target", dict(type=float, default=1e-6, help="target on sigma of g1, g2, g3 at T, m/s^2, in [1e-15, 1]")),
+        ("--aid", dict(action="append", default=[], help="extra aid, repeatable: azimuth:10arcsec; "
+                       "attitude:1arcsec:bias=5arcsec gives the reference's bias (its sigma is only the start)")),
+        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),

@@ -46,15 +46,6 @@ import numpy as np
 from gravalign.kalman._run import covariance_run
 from gravalign.validation import check_range
 
-__all__ = [
-    "INITIAL_GROUPS",
-    "PRIOR_SCALE",
-    "PRIOR_THRESHOLD",
-    "PriorLimits",
-    "marks_from_runs",
-    "prior_limits",
-]
-
 PRIOR_SCALE = 100.0        #: default factor on the prior covariance (variance)
 PRIOR_THRESHOLD = 0.1      #: default growth fraction of the final sigma above which a state is prior-limited
 INITIAL_GROUPS = ("dq", "dp", "beta", "g")   #: state groups whose prior is scaled by default

@@ -2,7 +2,9 @@
 
 Parts (private): ``_configs`` (aid configurations, :func:`run_config`, :func:`aid_table`),
 ``_truth`` (realisability and the nonlinear-truth runs), ``_design`` (design sweeps, pairs,
-plain answers), ``_peer`` (the inu comparison).
+plain answers), ``_solver`` (the design solver: the largest reference sigma meeting a target),
+``_psi`` (the psi-angle error model, eigen-periods, the longitude direction), ``_peer`` (the inu
+comparison).
 """
 from gravalign.realins._configs import (
     CONFIGS,
@@ -26,7 +28,31 @@ from gravalign.realins._design import (
     pair_study,
     plain_answers,
 )
-from gravalign.realins._peer import PEER_CASES, T_NED_ENU, PeerComparison, inu_comparison, matched_experiment
+from gravalign.realins._peer import (
+    PEER_CASES,
+    T_NED_ENU,
+    PeerComparison,
+    SimulatorDivergence,
+    inu_comparison,
+    inu_simulator_divergence,
+    matched_experiment,
+)
+from gravalign.realins._psi import (
+    ARCSEC,
+    EigenPeriods,
+    LongitudeDirection,
+    PsiEquivalence,
+    deflection_mgal,
+    eigen_periods,
+    longitude_direction,
+    longitude_null_vector,
+    mgal_to_deflection_arcsec,
+    psi_equivalence,
+    psi_model_matrix,
+    psi_transform,
+)
+from gravalign.realins._solver import SIGMA_MAX, SIGMA_MIN, DesignCheck, DesignSolution, solve_attitude_sigma
+from gravalign.realins._tide_effect import TideEffect, tide_effect, tide_residuals
 from gravalign.realins._truth import Realisability, aided_truth, realisability
 
-__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignSweep', 'G_NAMES', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'Realisability', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'aid_table', 'aided_truth', 'design_grid', 'design_sweep', 'dwell_sweep', 'g_sigma_hv', 'inu_comparison', 'matched_experiment', 'pair_study', 'plain_answers', 'realisability', 'run_config']
+__all__ = ['ARCSEC', 'AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SIGMA_MAX', 'SIGMA_MIN', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']

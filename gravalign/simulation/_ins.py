@@ -62,6 +62,7 @@ from scipy.spatial.transform import Rotation
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._params import Experiment
 from gravalign.aids import AID_KINDS, check_aids
+from gravalign.gravity import normal_field
 from gravalign.imu_errors import ImuTruth, turn_between
 from gravalign.simulation._sensor_errors import SensorErrors, _vec3
 from gravalign.validation import check_finite, check_positive
@@ -126,7 +127,8 @@ def _central(gm, r):
 def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0), dp0=(0, 0, 0),
              beta0=(0, 0, 0), g=(0, 0, 0), sensors: SensorErrors | None = None, v0=(0, 0, 0), f0=(0, 0, 0),
              gravity: str = "true-position", gnss_noise: bool = True, seed: int = 0, dt: float | None = None,
-             form: str = "error", orientation=None, aids=(), aid_bias=None, imu=None) -> SimulationResult:
+             form: str = "error", orientation=None, aids=(), aid_bias=None, imu=None,
+             field: str = "central") -> SimulationResult:
     """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
 
     Parameters
@@ -170,6 +172,12 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         attitude jump theta M diag(S^g) n at each turn of ``orientation`` (a RotationSchedule;
         C turned, q^ and p^ kept), a Gauss-Markov GNSS position error b (q_GNSS = q + n + b,
         ``info["cq"]`` = -b, the model's state) and white GNSS velocity noise on J^p.
+    field : {"central", "normal"}
+        G0: the central field -GM r / |r|^3 with the base at q = (0, 0, R) (the model's sphere), or
+        the WGS-84 normal gravitation about the geodetic site at ``exp``'s latitude, height 0
+        (:func:`gravalign.gravity.normal_field`, boule; q its geocentric position in ox).
+        With "normal", :func:`gravalign.gravity.normal_experiment` gives the matching
+        Earth rate.
 
     Returns
     -------
@@ -199,10 +207,21 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     else:
         orient = orientation.at if hasattr(orientation, "at") else orientation
 
+    if field not in ("central", "normal"):
+        raise ValueError(f"field must be 'central' or 'normal', got {field!r}")
     w, q, p = fixed_base_vectors(exp)
-    Om = -skew(w)
     gm = exp.site.gm
-    G_true = _central(gm, q) - g
+    if field == "normal":
+        nf = normal_field(exp.site.latitude, 0.0)
+        q = nf.q.copy()
+        p = np.cross(w, q)
+
+        def G0f(gm, r):
+            return nf.gravitation(r)
+    else:
+        G0f = _central
+    Om = -skew(w)
+    G_true = G0f(gm, q) - g
     F_true = -G_true - Om @ p
     if imu is not None and not isinstance(imu, ImuTruth):
         raise ValueError(f"imu must be an ImuTruth or None, got {type(imu).__name__}")
@@ -219,10 +238,10 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
 
     def G_hat(C, qhat):
         if gravity == "true-position":
-            return _central(gm, C @ q)
+            return G0f(gm, C @ q)
         if gravity == "computed":
-            return _central(gm, qhat)
-        return _central(gm, q)
+            return G0f(gm, qhat)
+        return G0f(gm, q)
 
     if form == "error":
         def rhs(t, y, M, vx):
