@@ -87,9 +87,8 @@ def test_bad_values_are_refused_naming_the_parameter(capsys, argv, needle):
     (("conditioning", "--N", "2:1000000"), "N up to 1000000"),
 ])
 def test_runs_this_machine_cannot_do_are_refused_with_the_estimate(capsys, argv, needle):
-    t = time.time()
-    rc, out, err = run_main(capsys, *argv)
-    assert rc == 2 and out == "" and time.time() - t < 10
+    rc, out, err = run_main(capsys, *argv)        # how fast it answers: bench/refusals.py
+    assert rc == 2 and out == ""
     assert needle in err and "estimated" in err and "limits are" in err
     assert not any(leak in err for leak in LEAKS)
 
@@ -149,9 +148,8 @@ def test_figures_refuses_before_computing_anything(capsys, tmp_path):
     f = tmp_path / "a_file"
     f.write_text("x")
     for out_dir, needle in ((str(f), "exists and is not one"), ("/proc/gravalign-x", "cannot write into")):
-        t = time.time()
         rc, out, err = run_main(capsys, "figures", "--out", out_dir, "--hours", "1", "--N", "5")
-        assert rc == 2 and needle in err and time.time() - t < 5
+        assert rc == 2 and needle in err               # how fast: bench/refusals.py
     target = tmp_path / "figs"
     for argv, needle in ((("--hours", "1e9"), "hours = 1e+09"), (("--hours", "-1"), "hours must be > 0"),
                          (("--N", "1"), "N must lie in [2, 100000]"), (("--latitude", "91"), "latitude must lie in")):

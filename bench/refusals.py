@@ -1,0 +1,57 @@
+"""How fast the command line refuses what it will not do (run on demand; asserts nothing).
+
+The time targets that used to be wall-clock assertions in tests/test_cli.py live here: a run
+over the limits is refused with its estimate in well under a second (issue #18; the tests
+once said < 10 s), and `figures --out` at a bad directory is refused before any figure is
+computed (< 5 s).  Each figure is printed with its ratio against a reference measured in the
+same run on the same machine: `model --json` (build one model, print it), so that a loaded
+machine slows both and the ratio stays meaningful.
+"""
+import contextlib
+import io
+import os
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+from gravalign.cli import main  # noqa: E402
+
+
+def timed_main(*argv, repeat=3):
+    """Best of `repeat` in-process runs of the CLI: (seconds, exit status)."""
+    best, rc = float("inf"), None
+    for _ in range(repeat):
+        with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
+            t = time.perf_counter()
+            rc = main(list(argv))
+            best = min(best, time.perf_counter() - t)
+    return best, rc
+
+
+def run():
+    ref, _ = timed_main("model", "--json")
+    print(f"reference: model --json {ref * 1e3:.1f} ms")
+    with tempfile.TemporaryDirectory() as d:
+        blocker = os.path.join(d, "a_file")
+        open(blocker, "w").close()
+        dangling = os.path.join(d, "dangling")
+        os.symlink(os.path.join(d, "nowhere", "x"), dangling)
+        cases = [
+            (("filter", "--hours", "1e9"), 1.0),
+            (("filter", "--hours", "1e300"), 1.0),
+            (("filter", "--hours", "1000", "--form", "mp1000"), 1.0),
+            (("conditioning", "--N", "2:1000000"), 1.0),
+            (("figures", "--out", blocker, "--hours", "1", "--N", "5"), 5.0),
+            (("figures", "--out", "/proc/gravalign-x", "--hours", "1", "--N", "5"), 5.0),
+        ]
+        for argv, target in cases:
+            t, rc = timed_main(*argv)
+            shown = " ".join(a if len(a) < 40 else a[:20] + "..." for a in argv)
+            print(f"{shown:<60s} exit {rc}  {t * 1e3:8.1f} ms  (target {target:g} s)  "
+                  f"ratio to reference {t / ref:6.1f}x")
+
+
+if __name__ == "__main__":
+    run()
