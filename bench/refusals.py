@@ -45,6 +45,8 @@ def run():
             (("conditioning", "--N", "2:1000000"), 1.0),
             (("figures", "--out", blocker, "--hours", "1", "--N", "5"), 5.0),
             (("figures", "--out", "/proc/gravalign-x", "--hours", "1", "--N", "5"), 5.0),
+            (("figures", "--out", dangling, "--hours", "1", "--N", "5"), 5.0),
+            (("figures", "--out", os.path.join(d, "x" * 300), "--hours", "1", "--N", "5"), 5.0),
         ]
         for argv, target in cases:
             t, rc = timed_main(*argv)

@@ -10,7 +10,8 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS", "check_budget", "estimate_run", "estimate_cost"]
+__all__ = ["MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS", "check_budget", "estimate_run", "estimate_cost",
+           "steps_for_hours", "horizon_note"]
 
 #: what one run may ask of this machine (2 cores, 24 GiB): refused above, with the estimate
 MEMORY_LIMIT_BYTES = 8 * 2 ** 30
@@ -115,3 +116,81 @@ def estimate_cost(Ns, dps: int) -> float:
     if max(Ns) > 2000:       # the balls may widen past the digits (~3 per 1000 cycles): one restart
         t += at(work + int(1.5 * 3e-3 * max(Ns)) + 20)
     return t
+
+
+#: counts above this are returned capped by :func:`steps_for_hours` (no such run passes the budget)
+_STEPS_CAP = 10 ** 18
+
+
+def steps_for_hours(hours, h, name: str = "hours") -> int:
+    """Whole measurement steps for a horizon in hours: ``hours * 3600 / h`` rounded UP.
+
+    A horizon that is a whole number of steps to a relative 1e-9 (24 h at h = 20 s: exactly
+    4320) gives that number; any other is rounded up to the next step (10 s at h = 20 s: one
+    step, 20 s), so the run covers at least the horizon asked for; :func:`horizon_note` says
+    so.  A horizon shorter than 1e-9 of a step is zero steps and refused.
+
+    Parameters
+    ----------
+    hours : float
+        Horizon T, h; finite and > 0.
+    h : float
+        Measurement step, s; finite and > 0.
+    name : str
+        The user's name of ``hours``, quoted by the messages.
+
+    Returns
+    -------
+    int
+        Steps K >= 1 (K h >= 3600 hours); counts beyond 1e18 are returned as 1e18, which no
+        run's budget admits.
+
+    Raises
+    ------
+    ValueError
+        When ``hours`` or ``h`` is not a finite positive real number, or the horizon is zero steps.
+
+    Examples
+    --------
+    >>> steps_for_hours(24, 20.0), steps_for_hours(10 / 3600, 20.0), steps_for_hours(0.01, 30.0)
+    (4320, 1, 2)
+    """
+    from .validation import check_positive   # late import: validation imports this module
+    hours = check_positive(name, hours)
+    h = check_positive("h", h)
+    k = hours * 3600.0 / h
+    if not k < _STEPS_CAP:
+        return _STEPS_CAP
+    r = round(k)
+    steps = int(r) if abs(k - r) <= 1e-9 * max(1.0, r) else int(math.ceil(k))
+    if steps < 1:
+        raise ValueError(f"{name} must cover at least one step h = {h:g} s, got {hours:g}")
+    return steps
+
+
+def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
+    """The sentence a caller shows when :func:`steps_for_hours` rounded a horizon up ('' if not).
+
+    Parameters
+    ----------
+    hours : float
+        The horizon asked for, h.
+    h : float
+        Measurement step, s.
+    steps : int
+        What :func:`steps_for_hours` returned.
+    name : str
+        The user's name of ``hours``.
+
+    Returns
+    -------
+    str
+        ``''`` when ``steps * h`` is the horizon to a relative 1e-9, else e.g. ``"horizon
+        rounded up to 1 steps = 20 s (hours = 0.0028 is 10.08 s, not a whole number of steps
+        of h = 20 s)"``.
+    """
+    T = float(hours) * 3600.0
+    if steps >= _STEPS_CAP or abs(steps * float(h) - T) <= 1e-9 * max(T, float(h)):
+        return ""
+    return (f"horizon rounded up to {steps} steps = {steps * float(h):.10g} s ({name} = {float(hours):g} is "
+            f"{T:.10g} s, not a whole number of steps of h = {float(h):g} s)")

@@ -108,10 +108,9 @@ def _filter(args):
     every = check_count("every", args.every, minimum=0)
     exp = experiment_from_args(args, h=args.h)
     prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
-    nsteps = hours * 3600.0 / exp.h                 # may be inf for hours ~ 1e308: the budget refuses it
-    steps = int(round(nsteps)) if nsteps < 1e18 else 10 ** 18
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    from .budget import horizon_note, steps_for_hours
+    steps = steps_for_hours(hours, exp.h)          # rounded up; capped at 1e18 (the budget refuses it)
+    note = horizon_note(hours, exp.h, steps)
     if not isinstance(args.form, str) or not args.form.startswith("mp"):
         from .validation import check_choice
         check_choice("form", args.form, ("conventional", "joseph", "sqrt"), also="or mpNN")
@@ -124,6 +123,8 @@ def _filter(args):
                        f"{exp.h:g} s, form {args.form!r})",
                        *estimate_run(n, 6, steps, args.form, False), "ask for fewer hours or a longer step h")[0]
     _announce("filter", est)
+    if note:
+        print(f"note: {note}", file=sys.stderr, flush=True)
     progress = _progress("filter cycle")
     if args.aid or args.rotation:                   # aids and IMU rotation (gravalign.aids, gravalign.rotation)
         from .aids import aided_prior, check_aids
@@ -142,7 +143,7 @@ def _filter(args):
     if idx[-1] != steps:
         idx.append(steps)
     return {"t": run.t[idx], "state_names": list(dm.state_names), "sigma": run.sigma[idx],
-            "form": run.form, "variant": exp.variant, **extra}
+            "form": run.form, "variant": exp.variant, **extra, **({"note": note} if note else {})}
 
 
 def _figures(args):

@@ -125,9 +125,8 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
     from .simulation import GRAVITY_MODES
     gravity = check_choice("gravity", gravity, GRAVITY_MODES)
     dm = discrete_model(exp)
-    steps = int(round(hours * 3600 / exp.h))
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    from .budget import steps_for_hours
+    steps = steps_for_hours(hours, exp.h)
     P0 = prior.covariance(exp, dm.state_names)
     run = covariance_run(dm, P0, steps, form=form, keep=True)
     sim = None

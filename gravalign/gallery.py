@@ -27,10 +27,14 @@ _METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "ModDate":
 
 
 def check_output_dir(out) -> pathlib.Path:
-    """The output directory, refused with a clear message if it cannot be written.
+    """The output directory, resolved and refused with a one-line message if it cannot be written.
 
-    It may exist (as a directory) or be creatable; an existing file or an unwritable parent is
-    refused before any computation starts (by creating and removing a probe directory).
+    Checked before any computation starts: the path is a non-empty string or path without NUL
+    bytes, at most 4096 bytes long (``PATH_MAX``) with no name component over 255 bytes
+    (``NAME_MAX``); no component is a dangling symbolic link; it exists as a directory (a
+    symlink to one is followed) or can be created under its nearest existing ancestor, which
+    is a writable directory (tried by creating and removing a probe directory); and no
+    figure's file name in it is taken by a directory.
 
     Parameters
     ----------
@@ -39,31 +43,61 @@ def check_output_dir(out) -> pathlib.Path:
     Returns
     -------
     pathlib.Path
+        ``out`` as given (the checks ran on its resolved form).
 
     Raises
     ------
     ValueError
         Naming ``out`` and the reason.
     """
-    if not isinstance(out, (str, os.PathLike)) or not str(out).strip():
+    if not isinstance(out, (str, os.PathLike)):
+        raise ValueError(f"out must be a directory path (str or path), got {type(out).__name__}")
+    try:
+        raw = os.fsencode(out)
+    except (TypeError, UnicodeError) as exc:
+        raise ValueError(f"out must be a directory path, got {out!r} ({exc})") from None
+    if not raw.strip():
         raise ValueError(f"out must be a directory path, got {out!r}")
-    path = pathlib.Path(out)
-    if path.exists() and not path.is_dir():
+    if b"\0" in raw:
+        raise ValueError("out must be a directory path without NUL bytes")
+    path = pathlib.Path(os.fsdecode(raw))
+    full = os.fsencode(str(path.absolute()))
+    if len(full) > 4096:
+        raise ValueError(f"out must be a path of at most 4096 bytes, got {len(full)} bytes")
+    for part in path.parts:
+        if len(os.fsencode(part)) > 255:
+            raise ValueError(f"out: a name component is {len(os.fsencode(part))} bytes long, at most 255 are "
+                             f"allowed ({part[:20]}...)")
+    # walk down from the root: every existing component must resolve; find the deepest existing one
+    probe = path.absolute()
+    chain = [probe, *probe.parents]
+    existing = None
+    for p in chain:                                   # deepest first
+        if os.path.lexists(p):
+            if not p.exists():
+                raise ValueError(f"out: {str(p)!r} is a symbolic link to {os.readlink(p)!r}, which does not exist")
+            existing = p
+            break
+    if existing == probe and not existing.is_dir():
         raise ValueError(f"out must be a directory; {str(path)!r} exists and is not one")
-    probe = path
-    while not probe.exists():
-        probe = probe.parent
-    if not probe.is_dir():
-        raise ValueError(f"out: {str(probe)!r} is not a directory")
+    if existing is None or not existing.is_dir():
+        raise ValueError(f"out: {str(existing)!r} is not a directory")
     # permissions alone do not tell (root, read-only or virtual file systems): try it, leave nothing
     try:
-        tmp = tempfile.mkdtemp(prefix=".gravalign-probe-", dir=probe)
+        tmp = tempfile.mkdtemp(prefix=".gravalign-probe-", dir=existing)
         with open(os.path.join(tmp, "probe"), "wb") as fh:
             fh.write(b"x")
         os.remove(os.path.join(tmp, "probe"))
         os.rmdir(tmp)
     except OSError as exc:
-        raise ValueError(f"out: cannot write into {str(probe)!r} ({exc.strerror or exc})") from None
+        raise ValueError(f"out: cannot write into {str(existing)!r} ({exc.strerror or exc})") from None
+    if existing == probe:
+        for name in FIGURE_NAMES:
+            for ext in ("png", "pdf"):
+                f = probe / f"{name}.{ext}"
+                if os.path.lexists(f) and (f.is_dir() or not f.exists()):
+                    raise ValueError(f"out: {str(f)!r} is in the way (a directory or a dangling link, "
+                                     "not a file that can be replaced)")
     return path
 
 
@@ -108,16 +142,16 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     if not callable(progress):
         raise ValueError(f"progress must be callable, got {progress!r}")
     exp = exp or Experiment.paper(variant=variant)
-    steps = int(round(hours * 3600 / exp.h))
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
-    from .budget import estimate_cost, estimate_run
+    from .budget import estimate_cost, estimate_run, horizon_note, steps_for_hours
+    steps = steps_for_hours(hours, exp.h)
     n = 18 if exp.dims == 3 else 14
     t_k, b_k = estimate_run(n, 6, steps, "sqrt", True)
     # the run keeps P and the gains, its one realisation and filter store ~4 (K+1, n) arrays more
     est = check_budget(f"hours = {hours:g} and N = {N}", estimate_cost(list(range(2, N + 1)), 50) + 2 * t_k + 60.0,
                        b_k + 32.0 * (steps + 1) * n, "ask for fewer hours or a smaller N")[0]
     progress(f"estimated {est:.3g} s on an idle 2-core machine")
+    if horizon_note(hours, exp.h, steps):
+        progress(f"note: {horizon_note(hours, exp.h, steps)}")
     figs = []
     progress(f"Fig. 1: lg mu(N), N = 2..{N}, 50 digits ...")
     res = condition_curve(exp, N=range(2, N + 1), h=100.0, dps=50,

@@ -160,7 +160,8 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
 
     from .model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
     lat = np.radians(latitude)
-    K = int(round(hours * 3600 / dt)) + 1
+    from .budget import steps_for_hours
+    K = steps_for_hours(hours, dt) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
     rpy = np.zeros((K, 3))
     fb, wb = inu.mech_inv(llh, rpy, dt)

@@ -65,7 +65,8 @@ def sigma_at_horizon(exp: Experiment, hours: float = 24.0, prior=None, form: str
     hours = check_positive("hours", hours)
     prior = prior or Prior()
     dm = discrete_model(exp)
-    steps = max(1, int(round(hours * 3600 / exp.h)))
+    from .budget import steps_for_hours
+    steps = steps_for_hours(hours, exp.h)
     run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=form)
     return SweepPoint(exp=exp, hours=hours, sigma=dict(zip(dm.state_names, run.sigma[-1].tolist())))
 

@@ -163,7 +163,8 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     import gravalign as ga
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
     dm = ga.discrete_model(exp)
-    steps = max(1, int(round(hours * 3600 / h)))
+    from .budget import steps_for_hours
+    steps = steps_for_hours(hours, h)
     run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
     return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
 
