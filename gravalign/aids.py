@@ -154,6 +154,10 @@ def check_aids(aids) -> tuple:
     tuple of Aid
         In the given order.
     """
+    if isinstance(aids, (str, Aid)):              # one spec, not a sequence of letters
+        aids = (aids,)
+    if aids is not None and (isinstance(aids, (bytes, set, frozenset, dict)) or not hasattr(aids, "__iter__")):
+        raise ValueError(f"aids must be a sequence of aids or specs (e.g. ['attitude:1arcsec']), got {aids!r:.60}")
     out = tuple(parse_aid(a) for a in (aids or ()))
     kinds = [a.kind for a in out]
     if len(set(kinds)) != len(kinds):

@@ -111,13 +111,20 @@ class ModelSchedule:
     counts: tuple
 
     def __post_init__(self) -> None:
+        from .validation import check_count
+        for nm in ("models", "counts"):
+            v = getattr(self, nm)
+            if isinstance(v, (str, bytes, set, frozenset, dict)) or not hasattr(v, "__len__"):
+                raise ValueError(f"{nm} must be a sequence (list or tuple), got {type(v).__name__} {v!r:.60}")
         models, counts = tuple(self.models), tuple(self.counts)
         if not models or len(models) != len(counts):
             raise ValueError(f"a schedule needs one step count per model, got {len(models)} models "
                              f"and {len(counts)} counts")
-        for c in counts:
-            if isinstance(c, bool) or not float(c).is_integer() or not 1 <= int(c) <= 10**9:
-                raise ValueError(f"schedule counts must be integers in [1, 1e9], got {c!r}")
+        for i, c in enumerate(counts):
+            try:
+                check_count(f"counts[{i}]", c, minimum=1, maximum=10 ** 9)
+            except ValueError:
+                raise ValueError(f"schedule counts must be integers in [1, 1e9], got counts[{i}] = {c!r:.40}") from None
         m0 = models[0]
         for m in models:
             if not isinstance(m, DiscreteModel):

@@ -269,12 +269,8 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
     """
     if not isinstance(run, FilterRun):
         raise ValueError(f"run must be a FilterRun (covariance_run(..., keep=True)), got {type(run).__name__}")
-    try:
-        J = np.asarray(J, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("residuals J must be an array of real numbers") from None
-    if not np.all(np.isfinite(J)):
-        raise ValueError("residuals J must be finite (NaN or inf found)")
+    from .validation import check_real_array
+    J = check_real_array("J", J)
     single = J.ndim == 2
     if single:
         J = J[None]
@@ -283,6 +279,10 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
         raise ValueError("the covariance run has no stored gains: call covariance_run(..., keep=True)")
     segs, sch = float_segments(model)
     m = segs[0].H.shape[0]
+    if tuple(run.state_names) != tuple(sch.state_names) or run.gains[0].shape != (sch.n, m):
+        raise ValueError(f"model and run do not match: the model has {sch.n} states and {m} residuals, the run "
+                         f"{len(run.state_names)} states and gains of shape {run.gains[0].shape} (a run of "
+                         "another model?)")
     if J.ndim != 3 or J.shape[1] < K + 1 or J.shape[2] != m:
         raise ValueError(f"J must have shape (runs, >= {K + 1}, {m}), got {J.shape}")
     seq = sch.segments(K)

@@ -27,16 +27,10 @@ class FilterBreakdown(ArithmeticError):
 
 
 def _check_P0(P0, n):
+    from .validation import check_real_array
     if np.iscomplexobj(P0):
         raise ValueError("P0 must be real (a covariance), got complex entries")
-    try:
-        P0 = np.asarray(P0, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("P0 must be an (n, n) array of real numbers") from None
-    if P0.shape != (n, n):
-        raise ValueError(f"P0 must have shape ({n}, {n}), got {P0.shape}")
-    if not np.all(np.isfinite(P0)):
-        raise ValueError("P0 must be finite")
+    P0 = check_real_array("P0", P0, shape=(n, n), labels=f"(n, n) = ({n}, {n})")
     if np.abs(P0).max(initial=0.0) > 1e200:
         raise ValueError("P0 entries must lie in [-1e200, 1e200] (SI squared): beyond, products overflow float64")
     if not np.allclose(P0, P0.T, rtol=1e-12, atol=0):

@@ -105,8 +105,10 @@ class Prior:
         """
         if not isinstance(exp, Experiment):
             raise ValueError(f"exp must be an Experiment, got {type(exp).__name__}")
+        from .validation import check_names
         if isinstance(names, str):
             raise ValueError(f"names must be a sequence of state names, got the string {names!r}")
+        names = check_names("names", names)
         s = exp.sensors
         out = []
         for nm in names:

@@ -138,6 +138,9 @@ class RotationSchedule:
         c = self.dwell / check_positive("h", h)
         if c < 1 - 1e-9 or abs(c - round(c)) > 1e-9 * max(1.0, c):
             raise ValueError(f"rotation dwell must be a multiple of the step h = {h:g} s, got {self.dwell:g} s")
+        if c > 1e9:
+            raise ValueError(f"rotation dwell must be at most 1e9 steps of h = {h:g} s (dwell {self.dwell:g} s is "
+                             f"{c:.3g} steps): ask for a shorter dwell or a longer step h")
         return int(round(c))
 
 

@@ -22,6 +22,7 @@ if TYPE_CHECKING:
 __all__ = [
     "check_finite", "check_positive", "check_nonnegative", "check_range", "check_digits", "check_count",
     "check_choice", "check_budget", "check_experiment", "check_seed",
+    "check_real_array", "check_counts", "check_flag", "check_names",
     "RANGES", "DPS_MAX", "MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS",
 ]
 
@@ -289,3 +290,153 @@ RANGES = {
     "sig_f": (0.0, 1.0),              # m/s^2 (0.1 g)
     "sigma_q": (0.0, 1e3),            # m
 }
+
+
+# ---------------------------------------------------------------- arrays, sequences, flags (issue #18)
+
+def _bad_scalar(v) -> str:
+    """What is wrong with one element of a user's array ('' if it is a real number)."""
+    if isinstance(v, (bool, np.bool_)):
+        return "a boolean"
+    if isinstance(v, (str, bytes)):
+        return "a string"
+    if isinstance(v, (complex, np.complexfloating)):
+        return "a complex number"
+    if v is None:
+        return "None"
+    if not isinstance(v, numbers.Real):
+        try:
+            float(v)                       # mpmath numbers, Fractions, 0-d arrays of reals
+        except (TypeError, ValueError, OverflowError):
+            return f"a {type(v).__name__}"
+    return ""
+
+
+def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "") -> np.ndarray:
+    """``x`` as a finite float array; booleans, strings, complex numbers, None and ragged
+    nestings are refused anywhere inside it, and the shape is checked.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    x : array_like
+        Real numbers (numpy arrays of integers or floats, nested sequences of real numbers).
+    shape : tuple, optional
+        Required shape; an entry None matches any length (e.g. ``(None, 6)``).
+    labels : str
+        How the message writes the shape, e.g. ``"(K+1, m) = (361, 6)"`` (default: ``shape``).
+
+    Returns
+    -------
+    ndarray of float
+
+    Raises
+    ------
+    ValueError
+        Naming ``name``, with what was found.
+
+    Examples
+    --------
+    >>> check_real_array("P0", [[1.0, 0], [0, 2]], shape=(2, 2)).dtype
+    dtype('float64')
+    >>> check_real_array("P0", [[1.0, True]])
+    Traceback (most recent call last):
+    ...
+    ValueError: P0 must be an array of real numbers, got a boolean (True) inside it
+    """
+    if x is None or isinstance(x, (str, bytes, bool, np.bool_, set, frozenset, dict)):
+        raise ValueError(f"{name} must be an array of real numbers, got {type(x).__name__} {x!r:.60}")
+    if isinstance(x, np.ndarray) and x.dtype.kind in "iuf":
+        a = x
+    else:
+        try:
+            a = np.asarray(x, dtype=object) if not isinstance(x, np.ndarray) else x
+        except (ValueError, TypeError):
+            raise ValueError(f"{name} must be a rectangular array of real numbers (ragged nesting found)") from None
+        if a.dtype.kind == "b":
+            raise ValueError(f"{name} must be an array of real numbers, got a boolean array")
+        if a.dtype.kind == "c":
+            raise ValueError(f"{name} must be an array of real numbers, got a complex array")
+        if a.dtype.kind in "USV":
+            raise ValueError(f"{name} must be an array of real numbers, got strings")
+        if a.dtype.kind == "O":
+            for v in a.flat:
+                if isinstance(v, (list, tuple, np.ndarray)):
+                    raise ValueError(f"{name} must be a rectangular array of real numbers (ragged nesting found)")
+                why = _bad_scalar(v)
+                if why:
+                    raise ValueError(f"{name} must be an array of real numbers, got {why} ({v!r:.40}) inside it")
+        try:
+            a = a.astype(float)
+        except (TypeError, ValueError, OverflowError):
+            raise ValueError(f"{name} must be an array of real numbers") from None
+    a = np.asarray(a, dtype=float)
+    if shape is not None and (a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape))):
+        want = labels or "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
+        raise ValueError(f"{name} must have shape {want}, got {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"{name} must be finite (NaN or inf found)")
+    return a
+
+
+def check_counts(name: str, xs, minimum: int = 0, maximum: int | None = None) -> tuple:
+    """A non-empty ordered sequence of counts, each checked by :func:`check_count` as ``name[i]``.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    xs : sequence of int
+        A list, tuple or 1-D integer array (a string, a set or a single number is refused).
+    minimum, maximum : int
+        Inclusive bounds of every entry.
+
+    Returns
+    -------
+    tuple of int
+    """
+    if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
+            (isinstance(xs, np.ndarray) and xs.ndim != 1):
+        raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {xs!r:.60}")
+    return tuple(check_count(f"{name}[{i}]", x, minimum=minimum, maximum=maximum) for i, x in enumerate(xs))
+
+
+def check_flag(name: str, x) -> bool:
+    """``x`` if it is True or False (numpy booleans too); anything else is refused.
+
+    Parameters
+    ----------
+    name : str
+    x : bool
+
+    Returns
+    -------
+    bool
+    """
+    if not isinstance(x, (bool, np.bool_)):
+        raise ValueError(f"{name} must be True or False, got {x!r:.60}")
+    return bool(x)
+
+
+def check_names(name: str, names) -> tuple:
+    """An ordered sequence of strings (state names, labels); a single string is refused.
+
+    Parameters
+    ----------
+    name : str
+    names : sequence of str
+
+    Returns
+    -------
+    tuple of str
+    """
+    if isinstance(names, (str, bytes)):
+        raise ValueError(f"{name} must be a sequence of names, got the string {names!r}")
+    if names is None or isinstance(names, (set, frozenset, dict)) or not hasattr(names, "__iter__"):
+        raise ValueError(f"{name} must be a sequence of names (list or tuple of str), got {type(names).__name__}")
+    out = tuple(names)
+    for i, nm in enumerate(out):
+        if not isinstance(nm, str):
+            raise ValueError(f"{name}[{i}] must be a string, got {nm!r:.40}")
+    return out

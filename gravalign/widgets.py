@@ -161,6 +161,8 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
         sigma(g_i), m/s², against time.
     """
     import gravalign as ga
+    from .validation import check_choice
+    grade = check_choice("grade", grade, tuple(SENSOR_GRADES))
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
     dm = ga.discrete_model(exp)
     from .budget import steps_for_hours
