@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 __all__ = ["MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS", "check_budget", "estimate_run", "estimate_cost",
-           "steps_for_hours", "horizon_note"]
+           "steps_for_hours", "horizon_note", "estimate_gramian", "estimate_pass"]
 
 #: what one run may ask of this machine (2 cores, 24 GiB): refused above, with the estimate
 MEMORY_LIMIT_BYTES = 8 * 2 ** 30
@@ -57,13 +57,58 @@ def _fmt_seconds(s: float) -> str:
     return f"{s:.3g} s" if s < 120 else (f"{s / 60:.3g} min" if s < 7200 else f"{s / 3600:.3g} h")
 
 
+#: seconds per step of an 18-state covariance run, measured once per process by :func:`_calibrate`
+#: (keys: ``(form, keep)`` for float64 forms, ``("mp", False)`` for the Arb reference at 50 digits)
+_CALIBRATION: dict = {}
+#: per-step floors, s (the fastest seen on any machine): below these no calibration is needed to refuse
+_FLOOR = {"float": 20e-6, "mp": 0.5e-3}
+_calibrating = False
+
+
+def _calibrate(form: str, keep: bool) -> float:
+    """(seconds per step, seconds of set-up) of ``form`` on this machine, now: one short run of the real filter on
+    the paper's 18-state model (float64 forms: 200 steps; Arb at 50 digits: 10 steps), timed
+    between its progress calls from the first tick to the last so that the set-up does not
+    count (it is returned apart).  Cached per process; 0.1-0.5 s the first time (more on a loaded machine)."""
+    global _calibrating
+    key = ("mp", False) if form.startswith("mp") else (form, bool(keep))
+    if key in _CALIBRATION:
+        return _CALIBRATION[key]
+    import time
+
+    from .discretisation import discrete_model
+    from .kalman import covariance_run
+    from .params import Experiment
+    from .prior import Prior
+    exp = Experiment.paper()
+    dm = discrete_model(exp)
+    P0 = Prior().covariance(exp, dm.state_names)
+    run_form = "mp50" if key[0] == "mp" else form
+    steps = 10 if key[0] == "mp" else 200
+    ticks = []
+    _calibrating = True
+    start = time.perf_counter()
+    try:
+        covariance_run(dm, P0, steps, form=run_form, keep=key[1],
+                       progress=lambda k, K: ticks.append((k, time.perf_counter())))
+    finally:
+        _calibrating = False
+    (k0, t0), (k1, t1) = ticks[0], ticks[-1]
+    per = max(t1 - t0, 1e-9) / max(k1 - k0, 1)
+    _CALIBRATION[key] = (per, max(t0 - start - k0 * per, 0.0))
+    return _CALIBRATION[key]
+
+
 def estimate_run(n: int, m: int, steps: int, form: str, keep: bool) -> tuple[float, float]:
     """Estimated time (s) and peak memory (bytes) of :func:`~gravalign.kalman.covariance_run`.
 
-    Measured on this 2-core machine (18 states): float64 forms 40-100 us per step (keep: up to
-    150 us), Arb reference 2.7 ms per step at 50 digits, 5.7 ms at 200 (scaled as
-    (1 + digits/100) (n/18)^3).  Memory: sigma (K+1, n) doubles and the schedule index, plus
-    with ``keep`` two (n, n) covariances and an (n, m) gain per step.
+    Time: the per-step cost of the form measured on this machine once per process
+    (:func:`_calibrate`, the paper's 18-state model) plus its set-up, scaled as (n/18)^3 (float64 forms: at
+    least 0.3 of it, the per-step overhead) and for the Arb reference as (1 + digits/100) /
+    1.5 from the 50 digits measured.  A run that would exceed the time limit even at the
+    fastest per-step cost ever seen is estimated from that floor, without calibrating, so a
+    refusal answers at once.  Memory: sigma (K+1, n) doubles and the schedule index (K int64),
+    plus with ``keep`` two (n, n) covariances and an (n, m) gain per step.
 
     Parameters
     ----------
@@ -81,25 +126,99 @@ def estimate_run(n: int, m: int, steps: int, form: str, keep: bool) -> tuple[flo
     (seconds, nbytes) : tuple of float
     """
     per = (n / 18.0) ** 3
-    if form.startswith("mp"):
+    mp = isinstance(form, str) and form.startswith("mp")
+    if mp:
         digits = int(form[2:]) if form[2:].isdecimal() else 50
-        t = steps * 2.2e-3 * (1 + digits / 100.0) * per
+        scale = (1 + digits / 100.0) / 1.5 * per
     else:
-        t = steps * (150e-6 if keep else 100e-6) * max(per, 0.3)
+        scale = max(per, 0.3)
+    floor = steps * _FLOOR["mp" if mp else "float"] * scale
+    if _calibrating or floor > 10 * TIME_LIMIT_SECONDS or \
+            (not mp and form not in ("sqrt", "joseph", "conventional")):
+        t = floor * (5.0 if mp else 15.0)          # the constants of the previous estimate, ~100 us / step
+    else:
+        per_step, setup = _calibrate(form, keep)
+        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale   # keep: long runs store 3K arrays
     b = 8.0 * (steps + 1) * n + 16.0 * steps
     if keep:
         b += steps * (8.0 * (2 * n * n + n * m) + 3 * 112)
     return t, b
 
 
-def estimate_cost(Ns, dps: int) -> float:
-    """Estimated time, s, of :func:`~gravalign.conditioning.condition_curve` (measured on 2 cores: one Arb step of the
-    18-state update takes ~6 microseconds per working digit, one evaluation ~3 ms + 20 us/digit;
-    beyond N = 2000 a restart with the digits the balls are measured to lose is included).
+#: digits the Arb balls of the Gram update lose per cycle (h = 100 s: 2.3 per 1000 measured at
+#: N = 6502; 3 per 1000 is the bound the estimate uses)
+_GRAM_LOSS_PER_CYCLE = 3e-3
+#: speed of this machine against the idle 2-core reference of the cost model below: 0.5 is
+#: the fastest ever seen (used only to refuse at once what no machine would finish in time)
+_GRAM_FLOOR = 0.5
+
+
+def _calibrate_gram() -> float:
+    """This machine's time for the Fig. 1 update, now, over the reference cost model of
+    :func:`estimate_pass` (idle 2 cores: ~6 us per cycle per working digit, ~3 ms + 20 us per
+    digit per evaluation): one short real pass at 120 working digits, 200 cycles with 10
+    evaluations.  Cached per process (~0.3 s idle, more on a loaded machine)."""
+    if "gram" in _CALIBRATION:
+        return _CALIBRATION["gram"]
+    import time
+
+    from .conditioning_arb import _curve_at
+    from .discretisation import discretise
+    from .model import continuous_model
+    from .params import Experiment
+    from .precision import Precision
+    work = 120
+    m = continuous_model(Experiment.paper(), Precision(work))
+    d = discretise(m, 100.0)
+    probe = list(range(20, 201, 20))
+    t0 = time.perf_counter()
+    _curve_at(d.Phi, d.H, m.n, probe, 50, work, None)
+    measured = time.perf_counter() - t0
+    _CALIBRATION["gram"] = max(measured / estimate_pass(probe, work, speed=1.0), _GRAM_FLOOR)
+    return _CALIBRATION["gram"]
+
+
+def estimate_pass(Ns, work: int, upto: int | None = None, speed: float | None = None) -> float:
+    """Estimated time, s, of one pass of the Fig. 1 Gram update at ``work`` digits over the
+    cycles 1..``upto`` (default ``max(Ns)``), evaluating every N of ``Ns`` on the way.
+
+    The reference cost model (idle 2-core machine): 2e-7 work^2 set-up, 6 us per cycle per
+    working digit, 3 ms + 20 us per digit per evaluation; times ``speed``.
 
     Parameters
     ----------
     Ns : list of int
+        Ascending cycle counts.
+    work : int
+        Working digits.
+    upto : int, optional
+        Last cycle run (a pass that stops early at a loss of precision).
+    speed : float, optional
+        This machine's time over the reference; default: measured now (:func:`_calibrate_gram`).
+
+    Returns
+    -------
+    float
+    """
+    import bisect
+    speed = _calibrate_gram() if speed is None else speed
+    upto = Ns[-1] if upto is None else min(upto, Ns[-1])
+    evals = bisect.bisect_right(Ns, upto)
+    return speed * (2e-7 * work ** 2 + upto * 6e-6 * work + evals * (3e-3 + 2e-5 * work))
+
+
+def estimate_cost(Ns, dps: int) -> float:
+    """Estimated time, s, of :func:`~gravalign.conditioning.condition_curve`: the Arb update's
+    cost model scaled to this machine by a short measured pass (:func:`_calibrate_gram`), a
+    first pass at ``2 dps + 20`` digits and, when the largest N is beyond the cycles those
+    digits reach (the balls lose up to 3 digits per 1000 cycles), the first pass up to there
+    plus the restart at the digits the run will ask for (1.5 x the loss + 20).  A run over the
+    time limit even on the fastest machine seen is estimated for that, without calibrating.
+
+    Parameters
+    ----------
+    Ns : list of int
+        Ascending.
     dps : int
 
     Returns
@@ -109,13 +228,17 @@ def estimate_cost(Ns, dps: int) -> float:
     """
     from .precision import working_digits   # late import: precision -> params -> validation -> here
 
-    def at(work):
-        return 2e-7 * work ** 2 + max(Ns) * 6e-6 * work + len(Ns) * (3e-3 + 2e-5 * work)
-    work = working_digits(dps)
-    t = at(work)
-    if max(Ns) > 2000:       # the balls may widen past the digits (~3 per 1000 cycles): one restart
-        t += at(work + int(1.5 * 3e-3 * max(Ns)) + 20)
-    return t
+    Ns = sorted(Ns)
+
+    def total(speed):
+        work = working_digits(dps)
+        reach = int((work - 2 * dps - 5) / _GRAM_LOSS_PER_CYCLE)
+        if Ns[-1] <= reach:
+            return estimate_pass(Ns, work, speed=speed)
+        need = int(math.ceil(1.5 * _GRAM_LOSS_PER_CYCLE * Ns[-1])) + 20
+        return estimate_pass(Ns, work, upto=reach, speed=speed) + estimate_pass(Ns, work + need, speed=speed)
+    floor = total(_GRAM_FLOOR)
+    return floor if floor > TIME_LIMIT_SECONDS else total(None)
 
 
 #: counts above this are returned capped by :func:`steps_for_hours` (no such run passes the budget)
@@ -194,3 +317,29 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
         return ""
     return (f"horizon rounded up to {steps} steps = {steps * float(h):.10g} s ({name} = {float(hours):g} is "
             f"{T:.10g} s, not a whole number of steps of h = {float(h):g} s)")
+
+
+def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
+    """Estimated time (s) and memory (bytes) of :func:`~gravalign.gramian.gramian_observability`.
+
+    Measured on this 2-core machine (18 states): one orientation of one period (two Arb
+    products of the 108 x 18 Krylov block, one 18 x 18 step) ~0.65 ms per working digit,
+    plus ~2.5 s at 70 digits for the set-up and the 18 x 18 mpmath eigen-decomposition
+    (scaled as work^2); a constant model runs one block whatever ``periods`` says.
+
+    Parameters
+    ----------
+    orientations : int
+        Positions of the indexing schedule (1: constant model).
+    periods : int
+        Periods stacked.
+    work : int
+        Working digits.
+
+    Returns
+    -------
+    (seconds, nbytes) : tuple of float
+    """
+    loops = orientations * (periods if orientations > 1 else 1)
+    t = 2.5 * (work / 70.0) ** 2 + loops * 0.65e-3 * work
+    return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations

@@ -151,7 +151,16 @@ def _as_N_list(N) -> list[int]:
                          f"('a:b', 'a:b:step', 'a,b,c'), each in [2, {N_MAX}], got {N!r}")
     if isinstance(N, range) and len(N) and (N[0] < 2 or N[-1] > N_MAX) and N.step > 0:
         raise ValueError(f"N must lie in [2, {N_MAX}], got {N!r}")
-    Ns = sorted({check_count("N", k, minimum=2, maximum=N_MAX) for k in N})
+    if isinstance(N, range) and N.step > 0:
+        return list(N)                                   # ascending, distinct, bounds checked above
+    N = list(N)
+    if all(type(k) is int for k in N):                   # plain ints (not bool): one bounds check, fast
+        if N and (min(N) < 2 or max(N) > N_MAX):
+            bad = min(N) if min(N) < 2 else max(N)
+            raise ValueError(f"N must lie in [2, {N_MAX}], got {bad}")
+        Ns = sorted(set(N))
+    else:
+        Ns = sorted({check_count("N", k, minimum=2, maximum=N_MAX) for k in N})
     if not Ns:
         raise ValueError(f"N must contain at least one integer in [2, {N_MAX}], got {N!r}")
     return Ns
@@ -217,7 +226,8 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
             need = int(math.ceil(1.5 * lost * Ns[-1] / k)) + 20
             # certified: the largest N evaluated before the loss; else a linear extrapolation
             reach = last_ok if last_ok is not None else max(2, min(k - 1, int(k * (work - 2 * dps - 5) / lost)))
-            est = estimate_cost(Ns, dps + (extra + need) // 2)
+            from .budget import estimate_pass
+            est = estimate_pass(Ns, work + need)            # the restart alone: no further restart
             if attempt == 1 or est > TIME_LIMIT_SECONDS:
                 raise ValueError(f"precision lost at N = {k}: at dps = {dps} ({work} working digits) the "
                                  f"Arb balls widen to 1e{lg_r:.0f} relative, so the chosen digits reach "

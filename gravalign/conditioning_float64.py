@@ -101,7 +101,7 @@ def float64_condition(exp: Experiment, Ns, h: float = 100.0, normalised: bool = 
     """
     if isinstance(Ns, (str, bytes)) or not isinstance(Ns, Iterable):
         raise ValueError(f"Ns must be an iterable of integers in [0, {STACK_N_MAX}], got {Ns!r}")
-    Ns = [check_count("N", k, minimum=0, maximum=STACK_N_MAX) for k in Ns]
+    Ns = [check_count(f"Ns[{i}]", k, minimum=0, maximum=STACK_N_MAX) for i, k in enumerate(Ns)]
     eps = np.finfo(float).eps
     out = {"N": list(Ns), "svd": [], "qr": [], "normal": []}
 

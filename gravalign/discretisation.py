@@ -165,9 +165,10 @@ class ModelSchedule:
 
     def segments(self, steps: int):
         """Index of the model of each step 1..steps, as a (steps,) int array."""
-        one = np.repeat(np.arange(len(self.models)), self.counts)
-        reps = -(-int(steps) // self.period)
-        return np.tile(one, reps)[: int(steps)]
+        # O(steps) memory: never an index over the whole period (a dwell of 3.2e7 steps once took 2 GB)
+        ends = np.cumsum(np.asarray(self.counts, dtype=np.int64))
+        r = np.arange(int(steps), dtype=np.int64) % self.period
+        return np.searchsorted(ends, r, side="right")
 
     def at_precision(self, precision) -> "ModelSchedule":
         """Every model rebuilt at another precision (the Arb reference uses this)."""

@@ -125,8 +125,10 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
     from .simulation import GRAVITY_MODES
     gravity = check_choice("gravity", gravity, GRAVITY_MODES)
     dm = discrete_model(exp)
-    from .budget import steps_for_hours
+    from .budget import check_budget, estimate_run, steps_for_hours
     steps = steps_for_hours(hours, exp.h)
+    check_budget(f"hours = {hours:g} ({steps:.4g} steps of h = {exp.h:g} s)",
+                 *estimate_run(dm.n, dm.H.shape[0], steps, str(form), True), "ask for fewer hours")
     P0 = prior.covariance(exp, dm.state_names)
     run = covariance_run(dm, P0, steps, form=form, keep=True)
     sim = None

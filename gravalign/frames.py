@@ -68,7 +68,7 @@ def state_index(name: str, dims: int = 3) -> int:
     """
     names = state_names(dims)
     if name not in names:
-        raise ValueError(f"state must be one of {list(names)}, got {name!r}")
+        raise ValueError(f"name must be a state name, one of {list(names)}, got {name!r}")
     return names.index(name)
 
 

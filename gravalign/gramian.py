@@ -114,10 +114,14 @@ def gramian_observability(exp: Experiment, rotation=None, aids=(), variant=None,
     from .aids import check_aids
     from .rotation import parse_rotation
     dps = check_digits("dps", dps, minimum=30)
-    periods = check_count("periods", periods, minimum=1)
+    from .budget import check_budget, estimate_gramian
+    from .validation import LOOP_RANGES
+    periods = check_count("periods", periods, *LOOP_RANGES["periods"])
     rot = parse_rotation(rotation)
     aids = check_aids(aids)
     work = working_digits(dps)
+    check_budget(f"periods = {periods} at dps = {dps}", *estimate_gramian(len(rot.matrices), periods, work),
+                 "ask for fewer periods or fewer digits")
     prec = Precision(work)
     models = [continuous_model(exp, prec, variant=variant, aids=aids,
                                orientation=None if rot.kind == "none" else M) for M in rot.matrices]

@@ -28,7 +28,11 @@ class FilterBreakdown(ArithmeticError):
 
 def _check_P0(P0, n):
     from .validation import check_real_array
-    if np.iscomplexobj(P0):
+    try:
+        cplx = np.iscomplexobj(P0)
+    except (TypeError, ValueError):              # ragged nesting: check_real_array says so
+        cplx = False
+    if cplx:
         raise ValueError("P0 must be real (a covariance), got complex entries")
     P0 = check_real_array("P0", P0, shape=(n, n), labels=f"(n, n) = ({n}, {n})")
     if np.abs(P0).max(initial=0.0) > 1e200:

@@ -130,6 +130,8 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
     ContinuousModel
     """
     from .aids import check_aids
+    from .validation import check_experiment
+    check_experiment(exp)
     prec = precision if isinstance(precision, Precision) else Precision(precision)
     var = get_variant(variant if variant is not None else exp.variant)
     dims = exp.dims if dims is None else dims

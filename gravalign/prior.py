@@ -53,6 +53,8 @@ class Prior:
     def __post_init__(self) -> None:
         for k in _GROUPS:
             val = getattr(self, k)
+            if val is None and k not in ("v", "f"):      # only v, f default to the sensors' sigmas
+                raise ValueError(f"sigma0[{k}] must be a number in {list(PRIOR_RANGES[k])}, got None")
             if val is not None:
                 object.__setattr__(self, k, check_range(f"sigma0[{k}]", val, *PRIOR_RANGES[k]))
 

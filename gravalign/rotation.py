@@ -197,6 +197,8 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
         One discretisation per orientation, each applied for ``dwell / h`` steps.
     """
     from .discretisation import ModelSchedule, discrete_model
+    from .validation import check_experiment
+    check_experiment(exp)
     rot = parse_rotation(rotation)
     if rot.kind == "none":
         return discrete_model(exp, precision, aids=aids, **options)

@@ -21,11 +21,10 @@ __all__ = ["SensorErrors", "markov_sensor_errors", "linear_state"]
 
 
 def _vec3(name, x):
-    a = np.asarray(x, dtype=float).reshape(-1)
+    from .validation import check_real_array
+    a = check_real_array(name, x).reshape(-1)
     if a.shape != (3,):
         raise ValueError(f"{name} must have 3 components, got shape {np.shape(x)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {x!r}")
     return a
 
 

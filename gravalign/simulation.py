@@ -230,6 +230,12 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         y = np.concatenate([C0 @ q + dq0, C0 @ p + dp0, C0.ravel()])
 
     K = int(np.floor(T / h + 1e-9))
+    from .budget import check_budget
+    from .validation import check_seed
+    seed = check_seed(seed)
+    # ~50 us per right-hand side, 4 per RK4 substep; 18 + 6 + aids doubles per stored step
+    check_budget(f"T = {T:g} s (h = {h:g} s, dt = {dt:g} s)", 4 * 50e-6 * K * nsub, 8.0 * (K + 1) * (30 + len(aids)),
+                 "ask for a shorter T or a longer step h")
     ts = h * np.arange(K + 1)
     X = np.empty((K + 1, 18))
     na = sum(len(a.components) for a in aids)

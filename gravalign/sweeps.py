@@ -65,8 +65,14 @@ def sigma_at_horizon(exp: Experiment, hours: float = 24.0, prior=None, form: str
     hours = check_positive("hours", hours)
     prior = prior or Prior()
     dm = discrete_model(exp)
-    from .budget import steps_for_hours
+    from .budget import check_budget, estimate_run, steps_for_hours
+    from .validation import check_choice
+    if not isinstance(prior, Prior):
+        raise ValueError(f"prior must be a gravalign.Prior or None, got {type(prior).__name__}")
     steps = steps_for_hours(hours, exp.h)
+    check_budget(f"hours = {hours:g} ({steps:.4g} steps of h = {exp.h:g} s)",
+                 *estimate_run(dm.n, dm.H.shape[0], steps, check_choice("form", form, ("conventional", "joseph", "sqrt"))
+                               if not str(form).startswith("mp") else form, False), "ask for fewer hours")
     run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=form)
     return SweepPoint(exp=exp, hours=hours, sigma=dict(zip(dm.state_names, run.sigma[-1].tolist())))
 

@@ -291,6 +291,11 @@ RANGES = {
     "sigma_q": (0.0, 1e3),            # m
 }
 
+#: bounds of the loops an argument controls (beyond those of :data:`RANGES`), inclusive
+LOOP_RANGES = {
+    "periods": (1, 100_000),          # gramian_observability: rotation periods stacked
+}
+
 
 # ---------------------------------------------------------------- arrays, sequences, flags (issue #18)
 
