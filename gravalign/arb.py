@@ -13,7 +13,7 @@ import flint
 import mpmath
 import numpy as np
 
-__all__ = ["arb_context", "to_arb_mat", "arb_mat_mid", "arb_to_mpf", "arb_mat_lg_radius"]
+__all__ = ["arb_context", "to_arb_mat", "arb_mat_mid", "arb_to_mpf", "arb_mat_lg_radius", "arb_mat_lg_rel_width_bound"]
 
 
 @contextlib.contextmanager
@@ -122,3 +122,53 @@ def arb_mat_lg_radius(m) -> tuple[float, float]:
     rad = max(_lg_abs(m[i, j].rad()) for i in range(rows) for j in range(cols))
     mid = max(_lg_abs(m[i, j].mid()) for i in range(rows) for j in range(cols))
     return rad, mid
+
+
+_ONES: dict = {}
+
+
+def arb_mat_lg_rel_width_bound(m) -> float:
+    """An upper bound of log10(max radius / max |midpoint|) over the entries of a square
+    arb_mat whose diagonal is positive (a Gram matrix or its inverse), computed in C.
+
+    The radius of the ball ``1^T m 1`` (exact ones; Arb rounds every radius up) is at least
+    the sum of the entries' radii, so at least the largest one; the lower end of the ball of
+    ``trace(m)`` over ``n`` is at most the mean, hence the largest, diagonal midpoint.  The
+    bound exceeds :func:`arb_mat_lg_radius`'s difference by at most log10(n^3) (3.8 digits at
+    n = 18) plus the rounding of the two sums (~n^2 10^-work relative): a conservative certification at two Arb products and two logarithms instead of
+    reading every entry in Python.  A matrix whose trace ball is not positive gets the exact
+    per-entry answer.
+
+    Parameters
+    ----------
+    m : flint.arb_mat
+        Square.
+
+    Returns
+    -------
+    float
+        Upper bound of the relative ball width, log10; ``inf`` for a zero matrix.
+
+    Examples
+    --------
+    >>> import flint
+    >>> with arb_context(30):
+    ...     M = flint.arb_mat([[flint.arb(1) / 3, 0], [0, flint.arb(2)]])
+    ...     r, big = arb_mat_lg_radius(M)
+    ...     bound = arb_mat_lg_rel_width_bound(M)
+    >>> r - big <= bound <= r - big + 2
+    True
+    """
+    n = m.nrows()
+    if n != m.ncols() or n == 0:
+        raise ValueError(f"m must be a non-empty square arb_mat, got {m.nrows()} x {m.ncols()}")
+    u = _ONES.get(n)
+    if u is None:
+        u = _ONES[n] = (flint.arb_mat(1, n, [1] * n), flint.arb_mat(n, 1, [1] * n))
+    s = (u[0] * m * u[1])[0, 0]
+    low = m.trace()
+    if not low > 0:                                   # not certainly positive: the exact reading
+        rad, big = arb_mat_lg_radius(m)
+        return rad - big if big > -math.inf else math.inf
+    low = low.lower()                               # exact, rounded down
+    return _lg_abs(s.rad()) - (_lg_abs(low) - math.log10(n))

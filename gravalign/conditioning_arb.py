@@ -100,9 +100,12 @@ class PrecisionLost(ArithmeticError):
 
 
 def _lg_rel_radius(M) -> float:
-    """log10 of the largest entry radius of an arb_mat relative to its largest midpoint."""
-    rad, big = arb_mat_lg_radius(M)
-    return rad - big if big > -math.inf else math.inf
+    """An upper bound of log10 of the largest entry radius of a Gram matrix (or its inverse)
+    relative to its largest midpoint, computed in C (:func:`~gravalign.arb.arb_mat_lg_rel_width_bound`:
+    at most 3.8 digits above the per-entry reading of :func:`~gravalign.arb.arb_mat_lg_radius`,
+    so the certification only gets stricter)."""
+    from .arb import arb_mat_lg_rel_width_bound
+    return arb_mat_lg_rel_width_bound(M)
 
 
 def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress):

@@ -1,0 +1,58 @@
+"""Estimate against measured time of a few runs, on this machine, now (run on demand; asserts nothing).
+
+The estimates (gravalign.budget) are what the refusals and the progress lines use; issue #18
+asks them to agree with measured runs within 2x.  Each row: the estimate (the calibration it
+triggers is timed apart), the measured wall time of the same call, and measured / estimate.
+"""
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import gravalign as ga  # noqa: E402
+from gravalign import budget  # noqa: E402
+from gravalign.conditioning import condition_curve  # noqa: E402
+from gravalign.gramian import gramian_observability  # noqa: E402
+from gravalign.precision import working_digits  # noqa: E402
+
+
+def row(label, estimate, run):
+    t = time.perf_counter()
+    est = estimate()
+    t_est = time.perf_counter() - t
+    t = time.perf_counter()
+    run()
+    meas = time.perf_counter() - t
+    print(f"{label:<48s} estimate {est:8.2f} s  measured {meas:8.2f} s  ratio {meas / est:5.2f}  "
+          f"(estimating took {t_est:.2f} s)", flush=True)
+    return meas / est
+
+
+def main():
+    exp = ga.Experiment.paper()
+    dm = ga.discrete_model(exp)
+    P0 = ga.Prior().covariance(exp, dm.state_names)
+    ratios = []
+    for form, keep, steps in (("sqrt", False, 4320), ("sqrt", True, 4320), ("joseph", False, 4320),
+                              ("conventional", False, 400), ("mp50", False, 200), ("mp200", False, 50)):
+        ratios.append(row(f"covariance_run {form} keep={keep} K={steps}",
+                          lambda: budget.estimate_run(18, 6, steps, form, keep)[0],
+                          lambda: ga.covariance_run(dm, P0, steps, form=form, keep=keep)))
+    sched = ga.rotation.model_schedule(exp, "z90:30min")
+    ratios.append(row("covariance_run sqrt, z90:30min schedule, K=4320",
+                      lambda: budget.estimate_run(18, 6, 4320, "sqrt", False)[0],
+                      lambda: ga.covariance_run(sched, P0, 4320)))
+    for Ns in (list(range(2, 501)), list(range(2, 2001, 10)), list(range(2, 12001, 2000))):
+        ratios.append(row(f"condition_curve N = 2..{Ns[-1]} ({len(Ns)} values), dps 50",
+                          lambda: budget.estimate_cost(Ns, 50), lambda: condition_curve(exp, N=Ns)))
+    for rot, periods in (("z180:1h", 1), ("z180:1h", 20), ("z180x180:1h", 10)):
+        n_or = len(ga.rotation.parse_rotation(rot).matrices)
+        ratios.append(row(f"gramian_observability {rot} periods={periods}",
+                          lambda: budget.estimate_gramian(n_or, periods, working_digits(50))[0],
+                          lambda: gramian_observability(exp, rotation=rot, periods=periods)))
+    print(f"measured / estimate: min {min(ratios):.2f}, max {max(ratios):.2f} (target: within [0.5, 2])")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,66 @@
+"""Fig. 1 at 50 digits, N = 2..2000 (both curves): the library's time against the previous
+release's algorithm (bench/fig1_previous.py, no certification), against the per-entry
+certification it replaced (every radius read in Python, gravalign.arb.arb_mat_lg_radius) and
+against the naive reference (gravalign.naive: a fresh mpmath SVD of the stacked operator per N,
+timed at a few N and extrapolated linearly in N), all measured in this run on this machine.
+Run on demand; prints, asserts nothing (issue #18: no slower than the previous release).
+"""
+import math
+import os
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+import gravalign as ga  # noqa: E402
+from gravalign import conditioning_arb  # noqa: E402
+from gravalign.arb import arb_mat_lg_radius  # noqa: E402
+from gravalign.conditioning import condition_curve  # noqa: E402
+from gravalign.naive import direct_svd_lg_mu  # noqa: E402
+
+from fig1_previous import previous_condition_curve  # noqa: E402
+
+
+def per_entry(M):
+    """The certification before issue #18: every entry's radius and midpoint read in Python."""
+    rad, big = arb_mat_lg_radius(M)
+    return rad - big if big > -math.inf else math.inf
+
+
+def best_of(f, repeat):
+    best, out = math.inf, None
+    for _ in range(repeat):
+        t = time.perf_counter()
+        out = f()
+        best = min(best, time.perf_counter() - t)
+    return best, out
+
+
+def main(repeat=1):
+    exp = ga.Experiment.paper()
+    Ns = list(range(2, 2001))
+    condition_curve(exp, N=range(2, 30))                          # warm up imports and caches
+    t_new, res = best_of(lambda: condition_curve(exp, N=Ns), repeat)
+    t_prev, (o, n) = best_of(lambda: previous_condition_curve(exp, Ns), repeat)
+    saved = conditioning_arb._lg_rel_radius
+    conditioning_arb._lg_rel_radius = per_entry
+    try:
+        t_entry, res_entry = best_of(lambda: condition_curve(exp, N=Ns), repeat)
+    finally:
+        conditioning_arb._lg_rel_radius = saved
+    same = (list(res.original) == list(o) == list(res_entry.original)
+            and list(res.normalised) == list(n) == list(res_entry.normalised))
+    ts = {N: best_of(lambda: direct_svd_lg_mu(exp, N, 100.0, 50), 1)[0] for N in (3, 6, 12)}
+    naive = sum(ts[12] / 13 * (N + 1) for N in Ns) * 2
+    print(f"Fig. 1, both curves, N = 2..2000, 50 digits, best of {repeat}:")
+    print(f"  library (certified, radii checked in C):   {t_new:7.2f} s")
+    print(f"  previous release (d057cbb, uncertified):   {t_prev:7.2f} s   new / previous = {t_new / t_prev:.2f}")
+    print(f"  per-entry certification (before #18):      {t_entry:7.2f} s   new / per-entry = {t_new / t_entry:.2f}")
+    print(f"  naive mpmath SVD per N (extrapolated from N = 3, 6, 12): {naive:.0f} s   "
+          f"naive / new = {naive / t_new:.0f}x")
+    print(f"  the three Arb computations give identical curves: {same}")
+
+
+if __name__ == "__main__":
+    main()
