@@ -63,8 +63,7 @@ def _normalise(G, n):
 
 def _mid_float(M, n) -> np.ndarray:
     """Midpoints of an arb_mat as float64 (each entry rounded once)."""
-    rows = M.tolist()
-    return np.array([[float(x.mid()) for x in row] for row in rows])
+    return np.array(M.tolist(), dtype=float)          # float(ball) rounds its midpoint: the same values
 
 
 def _lg_mu_pair(G, n, dps, Gi=None) -> tuple[float, float]:
