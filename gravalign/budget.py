@@ -228,7 +228,7 @@ def estimate_cost(Ns, dps: int) -> float:
     """
     from .precision import working_digits   # late import: precision -> params -> validation -> here
 
-    Ns = sorted(Ns)
+    Ns = Ns if isinstance(Ns, range) and Ns.step > 0 else sorted(Ns)
 
     def total(speed):
         work = working_digits(dps)

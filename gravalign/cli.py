@@ -86,15 +86,15 @@ def _progress(label: str):
 
 def _announce(label: str, seconds: float) -> None:
     if seconds > 2.0:
-        print(f"{label}: estimated {seconds:.3g} s on an idle 2-core machine", file=sys.stderr, flush=True)
+        print(f"{label}: estimated {seconds:.3g} s on this machine", file=sys.stderr, flush=True)
 
 
 def _conditioning(args):
     from .budget import estimate_cost
-    from .conditioning import condition_curve, parse_N
+    from .conditioning import condition_curve, parse_N, spec_range
     from .validation import check_digits
     exp = experiment_from_args(args)
-    Ns = parse_N(args.N)
+    Ns = spec_range(args.N) or parse_N(args.N)      # a range is never materialised before the budget
     _announce("conditioning", estimate_cost(Ns, check_digits("dps", args.dps)))
     return condition_curve(exp, N=Ns, h=args.h, dps=args.dps, progress=_progress("conditioning N")).as_dict()
 

@@ -154,7 +154,7 @@ def _as_N_list(N) -> list[int]:
     if isinstance(N, range) and N.step > 0:
         return list(N)                                   # ascending, distinct, bounds checked above
     N = list(N)
-    if all(type(k) is int for k in N):                   # plain ints (not bool): one bounds check, fast
+    if set(map(type, N)) <= {int}:                       # plain ints (not bool): one bounds check, fast
         if N and (min(N) < 2 or max(N) > N_MAX):
             bad = min(N) if min(N) < 2 else max(N)
             raise ValueError(f"N must lie in [2, {N_MAX}], got {bad}")
@@ -295,3 +295,33 @@ def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, norma
             raise ValueError(f"the operator at N = {N} is singular at dps = {dps} digits (mu = inf)")
         mu = (re[-1] / re[0]).sqrt()
         return (mu.lower().str(30, radius=False), mu.upper().str(30, radius=False))
+
+
+def spec_range(spec) -> range | None:
+    """The ``range`` a ``'a:b'`` / ``'a:b:step'`` spec of N stands for, checked as :func:`parse_N`
+    checks it, without materialising it (a refusal of N = 2:1000000 answers at once); None for
+    any other form (a comma list: use :func:`parse_N`).
+
+    Parameters
+    ----------
+    spec : str
+
+    Returns
+    -------
+    range or None
+
+    Examples
+    --------
+    >>> spec_range("2:10:4"), spec_range("2,5")
+    (range(2, 11, 4), None)
+    """
+    if not isinstance(spec, str) or ":" not in spec:
+        return None
+    try:
+        parts = [int(x) for x in spec.strip().split(":")]
+    except ValueError:
+        return None
+    if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] < 1) or parts[0] < 2 or parts[1] > N_MAX \
+            or parts[1] < parts[0]:
+        return None
+    return range(parts[0], parts[1] + 1, parts[2] if len(parts) == 3 else 1)

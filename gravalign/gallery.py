@@ -149,7 +149,7 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     # the run keeps P and the gains, its one realisation and filter store ~4 (K+1, n) arrays more
     est = check_budget(f"hours = {hours:g} and N = {N}", estimate_cost(list(range(2, N + 1)), 50) + 2 * t_k + 60.0,
                        b_k + 32.0 * (steps + 1) * n, "ask for fewer hours or a smaller N")[0]
-    progress(f"estimated {est:.3g} s on an idle 2-core machine")
+    progress(f"estimated {est:.3g} s on this machine")
     if horizon_note(hours, exp.h, steps):
         progress(f"note: {horizon_note(hours, exp.h, steps)}")
     figs = []
