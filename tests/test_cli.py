@@ -114,7 +114,7 @@ def test_ctrl_c_in_process_gives_130_and_one_line(capsys, monkeypatch):
 
 def test_ctrl_c_stops_a_long_run_cleanly():
     """A real SIGINT during a long conditioning run: exit 130, one line, no traceback."""
-    p = subprocess.Popen([sys.executable, "-m", "gravalign", "conditioning", "--N", "2:100000:10000"],
+    p = subprocess.Popen([sys.executable, "-m", "gravalign", "conditioning", "--N", "2:20000:1000"],
                          stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     deadline = time.time() + 60
     line = ""
