@@ -322,10 +322,12 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
 def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
     """Estimated time (s) and memory (bytes) of :func:`~gravalign.gramian.gramian_observability`.
 
-    Measured on this 2-core machine (18 states): one orientation of one period (two Arb
-    products of the 108 x 18 Krylov block, one 18 x 18 step) ~0.65 ms per working digit,
-    plus ~2.5 s at 70 digits for the set-up and the 18 x 18 mpmath eigen-decomposition
-    (scaled as work^2); a constant model runs one block whatever ``periods`` says.
+    Measured on this 2-core machine under a load of ~8 (18 states; not calibrated, bench/estimates.py
+    checks it): one orientation of one period (two Arb products of the 108 x 18 Krylov block,
+    one 18 x 18 step) ~0.15 ms per working digit at 120 digits (dps 50), scaled as work^1.5,
+    plus ~1.5 s for the set-up and the 18 x 18 mpmath eigen-decomposition (scaled as work;
+    measured at 120, 320 and 420 digits); a constant model runs one block whatever
+    ``periods`` says.
 
     Parameters
     ----------
@@ -341,5 +343,5 @@ def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float,
     (seconds, nbytes) : tuple of float
     """
     loops = orientations * (periods if orientations > 1 else 1)
-    t = 2.5 * (work / 70.0) ** 2 + loops * 0.65e-3 * work
+    t = 1.5 * (work / 120.0) + loops * 0.15e-3 * work * (work / 120.0) ** 0.5
     return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations
