@@ -322,11 +322,12 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
 def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
     """Estimated time (s) and memory (bytes) of :func:`~gravalign.gramian.gramian_observability`.
 
-    Measured on this 2-core machine under a load of ~8 (18 states; not calibrated, bench/estimates.py
-    checks it): one orientation of one period (two Arb products of the 108 x 18 Krylov block,
-    one 18 x 18 step) ~0.15 ms per working digit at 120 digits (dps 50), scaled as work^1.5,
-    plus ~1.5 s for the set-up and the 18 x 18 mpmath eigen-decomposition (scaled as work;
-    measured at 120, 320 and 420 digits); a constant model runs one block whatever
+    The reference cost (the machine of :func:`_calibrate_gram` at speed 1; 18 states, measured
+    at 120 and 320 working digits): one orientation of one period (two Arb products of the
+    108 x 18 Krylov block, one 18 x 18 step) 20 ms x (work/120)^0.7, plus 1.45 s x
+    (work/120)^0.4 for the set-up and the 18 x 18 mpmath eigen-decomposition; times this
+    machine's measured Arb speed (a run over the limit even at the fastest speed seen is
+    estimated at that, without calibrating).  A constant model runs one block whatever
     ``periods`` says.
 
     Parameters
@@ -343,5 +344,8 @@ def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float,
     (seconds, nbytes) : tuple of float
     """
     loops = orientations * (periods if orientations > 1 else 1)
-    t = 1.5 * (work / 120.0) + loops * 0.15e-3 * work * (work / 120.0) ** 0.5
+    ref = 1.45 * (work / 120.0) ** 0.4 + loops * 20e-3 * (work / 120.0) ** 0.7
+    t = ref * _GRAM_FLOOR
+    if t <= TIME_LIMIT_SECONDS:
+        t = ref * _calibrate_gram()
     return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations

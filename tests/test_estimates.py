@@ -74,8 +74,9 @@ def test_gramian_periods_bounded_and_budgeted():
     assert LOOP_RANGES["periods"] == (1, 100_000)
     with pytest.raises(ValueError, match=r"periods must lie in \[1, 100000\]"):
         gramian_observability(e, rotation="z180:1h", periods=100_001)
+    # 4 x 100 000 blocks: over the limit even at the fastest Arb speed seen (refused at once)
     with pytest.raises(ValueError, match="periods = 100000 at dps = 50: estimated"):
-        gramian_observability(e, rotation="z180:1h", periods=100_000)
+        gramian_observability(e, rotation="z180x180:1h", periods=100_000)
 
 
 def test_spec_range_checks_as_parse_N_does():
