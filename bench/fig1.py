@@ -37,18 +37,26 @@ def best_of(f, repeat):
     return best, out
 
 
-def main(repeat=1):
+def main(repeat=2):
     exp = ga.Experiment.paper()
     Ns = list(range(2, 2001))
     condition_curve(exp, N=range(2, 30))                          # warm up imports and caches
-    t_new, res = best_of(lambda: condition_curve(exp, N=Ns), repeat)
-    t_prev, (o, n) = best_of(lambda: previous_condition_curve(exp, Ns), repeat)
     saved = conditioning_arb._lg_rel_radius
-    conditioning_arb._lg_rel_radius = per_entry
-    try:
-        t_entry, res_entry = best_of(lambda: condition_curve(exp, N=Ns), repeat)
-    finally:
-        conditioning_arb._lg_rel_radius = saved
+
+    def entry_run():
+        conditioning_arb._lg_rel_radius = per_entry
+        try:
+            return condition_curve(exp, N=Ns)
+        finally:
+            conditioning_arb._lg_rel_radius = saved
+    t_new = t_prev = t_entry = math.inf
+    for _ in range(repeat):               # interleaved, so that a change of load hits all three
+        t, res = best_of(lambda: condition_curve(exp, N=Ns), 1)
+        t_new = min(t_new, t)
+        t, (o, n) = best_of(lambda: previous_condition_curve(exp, Ns), 1)
+        t_prev = min(t_prev, t)
+        t, res_entry = best_of(entry_run, 1)
+        t_entry = min(t_entry, t)
     same = (list(res.original) == list(o) == list(res_entry.original)
             and list(res.normalised) == list(n) == list(res_entry.normalised))
     ts = {N: best_of(lambda: direct_svd_lg_mu(exp, N, 100.0, 50), 1)[0] for N in (3, 6, 12)}
