@@ -76,10 +76,10 @@ def _calibrate(form: str, keep: bool) -> float:
         return _CALIBRATION[key]
     import time
 
-    from .discretisation import discrete_model
-    from .kalman import covariance_run
-    from .params import Experiment
-    from .prior import Prior
+    from gravalign.discretisation import discrete_model
+    from gravalign.kalman import covariance_run
+    from gravalign.params import Experiment
+    from gravalign.prior import Prior
     exp = Experiment.paper()
     dm = discrete_model(exp)
     P0 = Prior().covariance(exp, dm.state_names)
@@ -162,11 +162,11 @@ def _calibrate_gram() -> float:
         return _CALIBRATION["gram"]
     import time
 
-    from .conditioning_arb import _curve_at
-    from .discretisation import discretise
-    from .model import continuous_model
-    from .params import Experiment
-    from .precision import Precision
+    from gravalign.conditioning_arb import _curve_at
+    from gravalign.discretisation import discretise
+    from gravalign.model import continuous_model
+    from gravalign.params import Experiment
+    from gravalign.precision import Precision
     work = 120
     m = continuous_model(Experiment.paper(), Precision(work))
     d = discretise(m, 100.0)
@@ -226,7 +226,7 @@ def estimate_cost(Ns, dps: int) -> float:
     float
         Seconds.
     """
-    from .precision import working_digits   # late import: precision -> params -> validation -> here
+    from gravalign.precision import working_digits   # late import: precision -> params -> validation -> here
 
     Ns = Ns if isinstance(Ns, range) and Ns.step > 0 else sorted(Ns)
 
@@ -278,7 +278,7 @@ def steps_for_hours(hours, h, name: str = "hours") -> int:
     >>> steps_for_hours(24, 20.0), steps_for_hours(10 / 3600, 20.0), steps_for_hours(0.01, 30.0)
     (4320, 1, 2)
     """
-    from .validation import check_positive   # late import: validation imports this module
+    from gravalign.validation import check_positive   # late import: validation imports this module
     hours = check_positive(name, hours)
     h = check_positive("h", h)
     k = hours * 3600.0 / h

@@ -13,7 +13,7 @@ import math
 import flint
 import numpy as np
 
-from .arb import arb_context, to_arb_mat
+from gravalign.arb import arb_context, to_arb_mat
 
 __all__ = ["gram_blocks", "PrecisionLost"]
 
@@ -103,7 +103,7 @@ def _lg_rel_radius(M) -> float:
     relative to its largest midpoint, computed in C (:func:`~gravalign.arb.arb_mat_lg_rel_width_bound`:
     at most 3.8 digits above the per-entry reading of :func:`~gravalign.arb.arb_mat_lg_radius`,
     so the certification only gets stricter)."""
-    from .arb import arb_mat_lg_rel_width_bound
+    from gravalign.arb import arb_mat_lg_rel_width_bound
     return arb_mat_lg_rel_width_bound(M)
 
 

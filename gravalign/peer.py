@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .params import Experiment
+from gravalign.params import Experiment
 
 __all__ = ["PEER_CASES", "PeerComparison", "inu_comparison", "matched_experiment"]
 
@@ -158,9 +158,9 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     import r3f
     from scipy.spatial.transform import Rotation
 
-    from .model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
+    from gravalign.model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
     lat = np.radians(latitude)
-    from .budget import steps_for_hours
+    from gravalign.budget import steps_for_hours
     K = steps_for_hours(hours, dt) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
     rpy = np.zeros((K, 3))

@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Experiment
-from .validation import check_finite, check_range
+from gravalign.params import Experiment
+from gravalign.validation import check_finite, check_range
 
 __all__ = ["Prior", "PRIOR_RANGES"]
 
@@ -107,7 +107,7 @@ class Prior:
         """
         if not isinstance(exp, Experiment):
             raise ValueError(f"exp must be an Experiment, got {type(exp).__name__}")
-        from .validation import check_names
+        from gravalign.validation import check_names
         if isinstance(names, str):
             raise ValueError(f"names must be a sequence of state names, got the string {names!r}")
         names = check_names("names", names)

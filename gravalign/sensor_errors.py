@@ -15,13 +15,13 @@ from typing import Callable
 
 import numpy as np
 
-from .params import Experiment
+from gravalign.params import Experiment
 
 __all__ = ["SensorErrors", "markov_sensor_errors", "linear_state"]
 
 
 def _vec3(name, x):
-    from .validation import check_real_array
+    from gravalign.validation import check_real_array
     a = check_real_array(name, x).reshape(-1)
     if a.shape != (3,):
         raise ValueError(f"{name} must have 3 components, got shape {np.shape(x)}")

@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from .params import SENSOR_GRADES, Experiment
+from gravalign.params import SENSOR_GRADES, Experiment
 
 __all__ = ["LiveExplorer", "sigma_explorer", "conditioning_explorer", "grade_options", "sigma_figure",
            "conditioning_figure", "CONDITIONING_N"]
@@ -68,7 +68,7 @@ class LiveExplorer:
     def __init__(self, draw, controls: dict):
         import ipywidgets as W
 
-        from .gridmap import one_blas_thread
+        from gravalign.gridmap import one_blas_thread
         one_blas_thread()
         self.draw, self.controls, self.figure = draw, dict(controls), None
         self.output = W.Output()
@@ -161,11 +161,11 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
         sigma(g_i), m/s², against time.
     """
     import gravalign as ga
-    from .validation import check_choice
+    from gravalign.validation import check_choice
     grade = check_choice("grade", grade, tuple(SENSOR_GRADES))
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
     dm = ga.discrete_model(exp)
-    from .budget import steps_for_hours
+    from gravalign.budget import steps_for_hours
     steps = steps_for_hours(hours, h)
     run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
     return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
@@ -215,8 +215,8 @@ def conditioning_figure(latitude=45.0, h=100.0, variant="paper"):
     """
     import matplotlib.pyplot as plt
 
-    from .conditioning import float64_condition
-    from .figures import style
+    from gravalign.conditioning import float64_condition
+    from gravalign.figures import style
     exp = Experiment.paper(latitude=latitude, variant=variant)
     a = float64_condition(exp, CONDITIONING_N, h=h)
     b = float64_condition(exp, CONDITIONING_N, h=h, normalised=True)
