@@ -26,7 +26,7 @@ from gravalign._arb import arb_context, arb_mat_mid, to_arb_mat
 from gravalign._model import ContinuousModel, continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import Precision
-from gravalign.validation import check_positive
+from gravalign.validation import check_count, check_positive
 
 
 @dataclass(frozen=True)
@@ -110,13 +110,19 @@ class ModelSchedule:
     counts: tuple
 
     def __post_init__(self) -> None:
+        for nm in ("models", "counts"):
+            v = getattr(self, nm)
+            if isinstance(v, (str, bytes, set, frozenset, dict)) or not hasattr(v, "__len__"):
+                raise ValueError(f"{nm} must be a sequence (list or tuple), got {type(v).__name__} {v!r:.60}")
         models, counts = tuple(self.models), tuple(self.counts)
         if not models or len(models) != len(counts):
             raise ValueError(f"a schedule needs one step count per model, got {len(models)} models "
                              f"and {len(counts)} counts")
-        for c in counts:
-            if isinstance(c, bool) or not float(c).is_integer() or not 1 <= int(c) <= 10**9:
-                raise ValueError(f"schedule counts must be integers in [1, 1e9], got {c!r}")
+        for i, c in enumerate(counts):
+            try:
+                check_count(f"counts[{i}]", c, minimum=1, maximum=10 ** 9)
+            except ValueError:
+                raise ValueError(f"schedule counts must be integers in [1, 1e9], got counts[{i}] = {c!r:.40}") from None
         m0 = models[0]
         for m in models:
             if not isinstance(m, DiscreteModel):
@@ -157,9 +163,10 @@ class ModelSchedule:
 
     def segments(self, steps: int):
         """Index of the model of each step 1..steps, as a (steps,) int array."""
-        one = np.repeat(np.arange(len(self.models)), self.counts)
-        reps = -(-int(steps) // self.period)
-        return np.tile(one, reps)[: int(steps)]
+        # O(steps) memory: never an index over the whole period (a dwell of 3.2e7 steps once took 2 GB)
+        ends = np.cumsum(np.asarray(self.counts, dtype=np.int64))
+        r = np.arange(int(steps), dtype=np.int64) % self.period
+        return np.searchsorted(ends, r, side="right")
 
     def at_precision(self, precision) -> "ModelSchedule":
         """Every model rebuilt at another precision (the Arb reference uses this)."""

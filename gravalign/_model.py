@@ -40,7 +40,7 @@ from gravalign._frames import (
     fixed_base_vectors,
     skew,
 )
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._precision import Precision
 from gravalign._variants import Variant, get_variant
 from gravalign.aids import aid_rows, check_aids
@@ -143,6 +143,7 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
     -------
     ContinuousModel
     """
+    check_experiment(exp)
     prec = precision if isinstance(precision, Precision) else Precision(precision)
     var = get_variant(variant if variant is not None else exp.variant)
     dims = exp.dims if dims is None else dims

@@ -8,7 +8,7 @@ import numpy as np
 from gravalign._frames import fixed_base_vectors, skew
 from gravalign._params import Experiment
 from gravalign._variants import get_variant
-from gravalign.validation import check_finite, check_range
+from gravalign.validation import check_finite, check_names, check_range
 
 _GROUPS = ("dq", "dp", "beta", "g", "v", "f")
 PRIOR_INITS = ("independent", "consistent")   #: the two priors (see :class:`Prior`, ``init``)
@@ -70,6 +70,8 @@ class Prior:
             raise ValueError(f"prior init must be one of {PRIOR_INITS}, got {self.init!r}")
         for k in _GROUPS:
             val = getattr(self, k)
+            if val is None and k not in ("v", "f"):      # only v, f default to the sensors' sigmas
+                raise ValueError(f"sigma0[{k}] must be a number in {list(PRIOR_RANGES[k])}, got None")
             if val is not None:
                 object.__setattr__(self, k, check_range(f"sigma0[{k}]", val, *PRIOR_RANGES[k]))
 
@@ -148,6 +150,7 @@ class Prior:
             raise ValueError(f"exp must be an Experiment, got {type(exp).__name__}")
         if isinstance(names, str):
             raise ValueError(f"names must be a sequence of state names, got the string {names!r}")
+        names = check_names("names", names)
         s = exp.sensors
         out = []
         for nm in names:

@@ -90,15 +90,15 @@ def _progress(label: str):
 
 def _announce(label: str, seconds: float) -> None:
     if seconds > 2.0:
-        print(f"{label}: estimated {seconds:.3g} s on an idle 2-core machine", file=sys.stderr, flush=True)
+        print(f"{label}: estimated {seconds:.3g} s on this machine", file=sys.stderr, flush=True)
 
 
 def _conditioning(args):
     from gravalign.budget import estimate_cost
-    from gravalign.conditioning import condition_curve, parse_N
+    from gravalign.conditioning import condition_curve, parse_N, spec_range
     from gravalign.validation import check_digits
     exp = experiment_from_args(args)
-    Ns = parse_N(args.N)
+    Ns = spec_range(args.N) or parse_N(args.N)      # a range is never materialised before the budget
     _announce("conditioning", estimate_cost(Ns, check_digits("dps", args.dps)))
     return condition_curve(exp, N=Ns, h=args.h, dps=args.dps, progress=_progress("conditioning N")).as_dict()
 
@@ -115,10 +115,9 @@ def _filter(args):
     if args.prior != "independent":
         from dataclasses import replace as dc_replace
         prior = dc_replace(prior, init=args.prior)     # checked by Prior
-    nsteps = hours * 3600.0 / exp.h                 # may be inf for hours ~ 1e308: the budget refuses it
-    steps = int(round(nsteps)) if nsteps < 1e18 else 10 ** 18
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    from gravalign.budget import horizon_note, steps_for_hours
+    steps = steps_for_hours(hours, exp.h)          # rounded up; capped at 1e18 (the budget refuses it)
+    note = horizon_note(hours, exp.h, steps)
     from gravalign.kalman import parse_form
     parse_form(args.form)
     from gravalign.budget import check_budget, estimate_run
@@ -131,6 +130,8 @@ def _filter(args):
                        f"{exp.h:g} s, form {args.form!r}; two runs, the second for the prior-limited marks)",
                        2 * t_run, mem, "ask for fewer hours or a longer step h")[0]
     _announce("filter", est)
+    if note:
+        print(f"note: {note}", file=sys.stderr, flush=True)
     progress = _progress("filter cycle")
     if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
         from gravalign.aids import aided_prior, check_aids
@@ -154,7 +155,7 @@ def _filter(args):
     if idx[-1] != steps:
         idx.append(steps)
     return {"t": run.t[idx], "state_names": list(dm.state_names), "sigma": run.sigma[idx],
-            "form": run.form, "variant": exp.variant, **extra}
+            "form": run.form, "variant": exp.variant, **extra, **({"note": note} if note else {})}
 
 
 def _figures(args):

@@ -16,6 +16,7 @@ from gravalign._frames import STATE_NAMES_3D, state_index
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign._prior import Prior
+from gravalign.budget import check_budget, estimate_run, steps_for_hours
 from gravalign.kalman import FilterRun, covariance_run, filter_data, simulate_linear
 from gravalign.simulation import GRAVITY_MODES, markov_sensor_errors, simulate
 from gravalign.validation import check_choice, check_positive
@@ -126,9 +127,9 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
     truth = check_choice("truth", truth, TRUTHS)
     gravity = check_choice("gravity", gravity, GRAVITY_MODES)
     dm = discrete_model(exp)
-    steps = int(round(hours * 3600 / exp.h))
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    steps = steps_for_hours(hours, exp.h)
+    check_budget(f"hours = {hours:g} ({steps:.4g} steps of h = {exp.h:g} s)",
+                 *estimate_run(dm.n, dm.H.shape[0], steps, str(form), True), "ask for fewer hours")
     P0 = prior.covariance(exp, dm.state_names)
     run = covariance_run(dm, P0, steps, form=form, keep=True)
     sim = None

@@ -26,6 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gravalign._discretisation import DiscreteModel, ModelSchedule, discrete_model, discretise
+from gravalign._params import check_experiment
 from gravalign.imu_errors import _gyro_type, _rows, turn_between
 from gravalign.validation import check_choice, check_positive, check_range
 
@@ -140,6 +141,9 @@ class RotationSchedule:
         c = self.dwell / check_positive("h", h)
         if c < 1 - 1e-9 or abs(c - round(c)) > 1e-9 * max(1.0, c):
             raise ValueError(f"rotation dwell must be a multiple of the step h = {h:g} s, got {self.dwell:g} s")
+        if c > 1e9:
+            raise ValueError(f"rotation dwell must be at most 1e9 steps of h = {h:g} s (dwell {self.dwell:g} s is "
+                             f"{c:.3g} steps): ask for a shorter dwell or a longer step h")
         return int(round(c))
 
 
@@ -197,6 +201,7 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     DiscreteModel or ModelSchedule
         One discretisation per orientation, each applied for ``dwell / h`` steps.
     """
+    check_experiment(exp)
     rot = parse_rotation(rotation)
     if rot.kind == "none":
         return discrete_model(exp, precision, aids=aids, **options)

@@ -5,7 +5,8 @@ import pytest
 
 pytest.importorskip("boule")
 
-from gravalign.gravity import _potential, normal_experiment, normal_field
+from gravalign.gravity import normal_experiment, normal_field
+from gravalign.gravity._normal import _potential
 from gravalign.simulation import simulate
 
 A, E2 = 6378137.0, 6.69437999014e-3          # WGS-84 semi-major axis, first eccentricity squared

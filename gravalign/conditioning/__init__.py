@@ -4,7 +4,7 @@ Parts (private): ``_curve`` (:func:`condition_curve`, the certified enclosure), 
 Gram update and its certification), ``_float64`` (the float64 algorithms beside it).
 """
 from gravalign.conditioning._arb import PrecisionLost, gram_blocks
-from gravalign.conditioning._curve import N_MAX, ConditioningResult, condition_curve, mu_enclosure, parse_N
+from gravalign.conditioning._curve import N_MAX, ConditioningResult, condition_curve, mu_enclosure, parse_N, spec_range
 from gravalign.conditioning._float64 import (
     LG_MU_FLOAT64_MAX,
     STACK_N_MAX,
@@ -13,4 +13,4 @@ from gravalign.conditioning._float64 import (
     stacked_operator,
 )
 
-__all__ = ['ConditioningResult', 'Float64Condition', 'LG_MU_FLOAT64_MAX', 'N_MAX', 'PrecisionLost', 'STACK_N_MAX', 'condition_curve', 'float64_condition', 'gram_blocks', 'mu_enclosure', 'parse_N', 'stacked_operator']
+__all__ = ['ConditioningResult', 'Float64Condition', 'LG_MU_FLOAT64_MAX', 'N_MAX', 'PrecisionLost', 'STACK_N_MAX', 'condition_curve', 'float64_condition', 'gram_blocks', 'mu_enclosure', 'parse_N', 'spec_range', 'stacked_operator']

@@ -13,7 +13,12 @@ import math
 import flint
 import numpy as np
 
-from gravalign._arb import arb_context, arb_mat_lg_radius, to_arb_mat
+from gravalign._arb import arb_context, arb_mat_lg_rel_width_bound, to_arb_mat
+from gravalign._discretisation import discretise
+from gravalign._model import continuous_model
+from gravalign._params import Experiment
+from gravalign._precision import Precision
+from gravalign.budget import register_probe
 
 
 def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
@@ -61,8 +66,7 @@ def _normalise(G, n):
 
 def _mid_float(M, n) -> np.ndarray:
     """Midpoints of an arb_mat as float64 (each entry rounded once)."""
-    rows = M.tolist()
-    return np.array([[float(x.mid()) for x in row] for row in rows])
+    return np.array(M.tolist(), dtype=float)          # float(ball) rounds its midpoint: the same values
 
 
 def _lg_mu_pair(G, n, dps, Gi=None) -> tuple[float, float]:
@@ -98,9 +102,11 @@ class PrecisionLost(ArithmeticError):
 
 
 def _lg_rel_radius(M) -> float:
-    """log10 of the largest entry radius of an arb_mat relative to its largest midpoint."""
-    rad, big = arb_mat_lg_radius(M)
-    return rad - big if big > -math.inf else math.inf
+    """An upper bound of log10 of the largest entry radius of a Gram matrix (or its inverse)
+    relative to its largest midpoint, computed in C (:func:`~gravalign._arb.arb_mat_lg_rel_width_bound`:
+    at most 3.8 digits above the per-entry reading of :func:`~gravalign._arb.arb_mat_lg_radius`,
+    so the certification only gets stricter)."""
+    return arb_mat_lg_rel_width_bound(M)
 
 
 def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress):
@@ -130,3 +136,18 @@ def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress):
             if progress:
                 progress(len(orig), len(Ns))
     return orig, norm
+
+
+def _gram_probe(work: int, Ns) -> float:
+    """The short real pass that calibrates :func:`gravalign.budget.estimate_pass`: seconds of the Fig. 1
+    update of the paper's model at ``work`` digits over the cycles up to ``max(Ns)``."""
+    import time
+
+    m = continuous_model(Experiment.paper(), Precision(work))
+    d = discretise(m, 100.0)
+    t0 = time.perf_counter()
+    _curve_at(d.Phi, d.H, m.n, list(Ns), 50, work, None)
+    return time.perf_counter() - t0
+
+
+register_probe("gram", _gram_probe)

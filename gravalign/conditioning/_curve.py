@@ -46,7 +46,7 @@ from gravalign._discretisation import discretise
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision, working_digits
-from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost
+from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost, estimate_pass
 from gravalign.conditioning._arb import PrecisionLost, _curve_at, _normalise
 from gravalign.validation import RANGES, check_count, check_digits, check_range
 
@@ -147,7 +147,16 @@ def _as_N_list(N) -> list[int]:
                          f"('a:b', 'a:b:step', 'a,b,c'), each in [2, {N_MAX}], got {N!r}")
     if isinstance(N, range) and len(N) and (N[0] < 2 or N[-1] > N_MAX) and N.step > 0:
         raise ValueError(f"N must lie in [2, {N_MAX}], got {N!r}")
-    Ns = sorted({check_count("N", k, minimum=2, maximum=N_MAX) for k in N})
+    if isinstance(N, range) and N.step > 0:
+        return list(N)                                   # ascending, distinct, bounds checked above
+    N = list(N)
+    if set(map(type, N)) <= {int}:                       # plain ints (not bool): one bounds check, fast
+        if N and (min(N) < 2 or max(N) > N_MAX):
+            bad = min(N) if min(N) < 2 else max(N)
+            raise ValueError(f"N must lie in [2, {N_MAX}], got {bad}")
+        Ns = sorted(set(N))
+    else:
+        Ns = sorted({check_count("N", k, minimum=2, maximum=N_MAX) for k in N})
     if not Ns:
         raise ValueError(f"N must contain at least one integer in [2, {N_MAX}], got {N!r}")
     return Ns
@@ -213,7 +222,7 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
             need = int(math.ceil(1.5 * lost * Ns[-1] / k)) + 20
             # certified: the largest N evaluated before the loss; else a linear extrapolation
             reach = last_ok if last_ok is not None else max(2, min(k - 1, int(k * (work - 2 * dps - 5) / lost)))
-            est = estimate_cost(Ns, dps + (extra + need) // 2)
+            est = estimate_pass(Ns, work + need)            # the restart alone: no further restart
             if attempt == 1 or est > TIME_LIMIT_SECONDS:
                 raise ValueError(f"precision lost at N = {k}: at dps = {dps} ({work} working digits) the "
                                  f"Arb balls widen to 1e{lg_r:.0f} relative, so the chosen digits reach "
@@ -281,3 +290,33 @@ def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, norma
             raise ValueError(f"the operator at N = {N} is singular at dps = {dps} digits (mu = inf)")
         mu = (re[-1] / re[0]).sqrt()
         return (mu.lower().str(30, radius=False), mu.upper().str(30, radius=False))
+
+
+def spec_range(spec) -> range | None:
+    """The ``range`` a ``'a:b'`` / ``'a:b:step'`` spec of N stands for, checked as :func:`parse_N`
+    checks it, without materialising it (a refusal of N = 2:1000000 answers at once); None for
+    any other form (a comma list: use :func:`parse_N`).
+
+    Parameters
+    ----------
+    spec : str
+
+    Returns
+    -------
+    range or None
+
+    Examples
+    --------
+    >>> spec_range("2:10:4"), spec_range("2,5")
+    (range(2, 11, 4), None)
+    """
+    if not isinstance(spec, str) or ":" not in spec:
+        return None
+    try:
+        parts = [int(x) for x in spec.strip().split(":")]
+    except ValueError:
+        return None
+    if len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] < 1) or parts[0] < 2 or parts[1] > N_MAX \
+            or parts[1] < parts[0]:
+        return None
+    return range(parts[0], parts[1] + 1, parts[2] if len(parts) == 3 else 1)

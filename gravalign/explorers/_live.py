@@ -22,9 +22,11 @@ import os
 import numpy as np
 
 from gravalign._params import SENSOR_GRADES, Experiment
+from gravalign.budget import steps_for_hours
 from gravalign.conditioning import float64_condition
 from gravalign.figures import style
 from gravalign.gridmap import one_blas_thread
+from gravalign.validation import check_choice
 
 #: what a static page shows in place of the live widgets
 STATIC_NOTE = ("*A live explorer is here in a running notebook (download this chapter as .ipynb): "
@@ -160,9 +162,10 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
         sigma(g_i), m/s², against time.
     """
     import gravalign as ga
+    grade = check_choice("grade", grade, tuple(SENSOR_GRADES))
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
     dm = ga.discrete_model(exp)
-    steps = max(1, int(round(hours * 3600 / h)))
+    steps = steps_for_hours(hours, h)
     run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
     return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
 

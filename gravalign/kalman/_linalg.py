@@ -17,6 +17,7 @@ from scipy.linalg.lapack import dgeqrf
 
 from gravalign._discretisation import AnyModel, as_schedule
 from gravalign._precision import to_float
+from gravalign.validation import check_real_array
 
 
 class FilterBreakdown(ArithmeticError):
@@ -25,16 +26,13 @@ class FilterBreakdown(ArithmeticError):
 
 
 def _check_P0(P0, n):
-    if np.iscomplexobj(P0):
-        raise ValueError("P0 must be real (a covariance), got complex entries")
     try:
-        P0 = np.asarray(P0, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("P0 must be an (n, n) array of real numbers") from None
-    if P0.shape != (n, n):
-        raise ValueError(f"P0 must have shape ({n}, {n}), got {P0.shape}")
-    if not np.all(np.isfinite(P0)):
-        raise ValueError("P0 must be finite")
+        cplx = np.iscomplexobj(P0)
+    except (TypeError, ValueError):              # ragged nesting: check_real_array says so
+        cplx = False
+    if cplx:
+        raise ValueError("P0 must be real (a covariance), got complex entries")
+    P0 = check_real_array("P0", P0, shape=(n, n), labels=f"(n, n) = ({n}, {n})")
     if np.abs(P0).max(initial=0.0) > 1e200:
         raise ValueError("P0 entries must lie in [-1e200, 1e200] (SI squared): beyond, products overflow float64")
     if not np.allclose(P0, P0.T, rtol=1e-12, atol=0):

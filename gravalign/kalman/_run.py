@@ -43,12 +43,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from gravalign._discretisation import AnyModel, as_schedule
-from gravalign.budget import check_budget, estimate_run
+from gravalign._discretisation import AnyModel, as_schedule, discrete_model
+from gravalign._params import Experiment
+from gravalign._prior import Prior
+from gravalign.budget import check_budget, estimate_run, register_probe
 from gravalign.kalman._forms import parse_form
 from gravalign.kalman._linalg import _check_P0, float_segments
 from gravalign.kalman._result import FilterRun
-from gravalign.validation import check_choice, check_count
+from gravalign.validation import check_choice, check_count, check_real_array
 
 
 def covariance_run(model: AnyModel, P0, steps: int, form: str = "sqrt", keep: bool = False,
@@ -128,12 +130,7 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
     """
     if not isinstance(run, FilterRun):
         raise ValueError(f"run must be a FilterRun (covariance_run(..., keep=True)), got {type(run).__name__}")
-    try:
-        J = np.asarray(J, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError("residuals J must be an array of real numbers") from None
-    if not np.all(np.isfinite(J)):
-        raise ValueError("residuals J must be finite (NaN or inf found)")
+    J = check_real_array("J", J)
     single = J.ndim == 2
     if single:
         J = J[None]
@@ -142,6 +139,10 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
         raise ValueError("the covariance run has no stored gains: call covariance_run(..., keep=True)")
     segs, sch = float_segments(model)
     m = segs[0].H.shape[0]
+    if tuple(run.state_names) != tuple(sch.state_names) or run.gains[0].shape != (sch.n, m):
+        raise ValueError(f"model and run do not match: the model has {sch.n} states and {m} residuals, the run "
+                         f"{len(run.state_names)} states and gains of shape {run.gains[0].shape} (a run of "
+                         "another model?)")
     if J.ndim != 3 or J.shape[1] < K + 1 or J.shape[2] != m:
         raise ValueError(f"J must have shape (runs, >= {K + 1}, {m}), got {J.shape}")
     seq = sch.segments(K)
@@ -151,3 +152,13 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
         xp = xh[:, k - 1] @ g.Phi.T
         xh[:, k] = xp + (J[:, k] - xp @ g.H.T) @ run.gains[k - 1].T
     return xh[0] if single else xh
+
+
+def _filter_probe(form: str, steps: int, keep: bool, progress) -> None:
+    """The short real run that calibrates :func:`gravalign.budget.estimate_run`: the paper's 18-state model."""
+    exp = Experiment.paper()
+    dm = discrete_model(exp)
+    covariance_run(dm, Prior().covariance(exp, dm.state_names), steps, form=form, keep=keep, progress=progress)
+
+
+register_probe("filter", _filter_probe)

@@ -28,10 +28,11 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import ExactPrecision, Precision, working_digits
 from gravalign.aids import check_aids
+from gravalign.budget import check_budget, estimate_gramian
 from gravalign.observability._exact import ExactRank
 from gravalign.observability._krylov import krylov_operator
 from gravalign.rotation import parse_rotation
-from gravalign.validation import check_count, check_digits
+from gravalign.validation import LOOP_RANGES, check_count, check_digits
 
 
 @dataclass(frozen=True)
@@ -114,10 +115,12 @@ def gramian_observability(exp: Experiment, rotation=None, aids=(), variant=None,
     GramianResult
     """
     dps = check_digits("dps", dps, minimum=30)
-    periods = check_count("periods", periods, minimum=1)
+    periods = check_count("periods", periods, *LOOP_RANGES["periods"])
     rot = parse_rotation(rotation)
     aids = check_aids(aids)
     work = working_digits(dps)
+    check_budget(f"periods = {periods} at dps = {dps}", *estimate_gramian(len(rot.matrices), periods, work),
+                 "ask for fewer periods or fewer digits")
     prec = Precision(work)
     models = [continuous_model(exp, prec, variant=variant, aids=aids,
                                orientation=None if rot.kind == "none" else M) for M in rot.matrices]

@@ -38,7 +38,6 @@ from gravalign.realins._peer import (
     matched_experiment,
 )
 from gravalign.realins._psi import (
-    ARCSEC,
     EigenPeriods,
     LongitudeDirection,
     PsiEquivalence,
@@ -55,4 +54,4 @@ from gravalign.realins._solver import SIGMA_MAX, SIGMA_MIN, DesignCheck, DesignS
 from gravalign.realins._tide_effect import TideEffect, tide_effect, tide_residuals
 from gravalign.realins._truth import Realisability, aided_truth, realisability
 
-__all__ = ['ARCSEC', 'AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SIGMA_MAX', 'SIGMA_MIN', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']
+__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SIGMA_MAX', 'SIGMA_MIN', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']

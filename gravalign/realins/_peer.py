@@ -33,6 +33,7 @@ import scipy.linalg
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
+from gravalign.budget import steps_for_hours
 from gravalign.gravity import normal_field
 from gravalign.simulation import SensorErrors, simulate
 
@@ -161,7 +162,7 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     from scipy.spatial.transform import Rotation
 
     lat = np.radians(latitude)
-    K = int(round(hours * 3600 / dt)) + 1
+    K = steps_for_hours(hours, dt) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
     rpy = np.zeros((K, 3))
     fb, wb = inu.mech_inv(llh, rpy, dt)

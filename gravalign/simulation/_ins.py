@@ -62,10 +62,11 @@ from scipy.spatial.transform import Rotation
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._params import Experiment
 from gravalign.aids import AID_KINDS, check_aids
+from gravalign.budget import check_budget
 from gravalign.gravity import normal_field
 from gravalign.imu_errors import ImuTruth, turn_between
 from gravalign.simulation._sensor_errors import SensorErrors, _vec3
-from gravalign.validation import check_finite, check_positive
+from gravalign.validation import check_finite, check_positive, check_seed
 
 GRAVITY_MODES = ("true-position", "computed", "constant")
 #: the model variant whose linearisation each gravity mode should reproduce
@@ -267,6 +268,10 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         y = np.concatenate([C0 @ q + dq0, C0 @ p + dp0, C0.ravel()])
 
     K = int(np.floor(T / h + 1e-9))
+    seed = check_seed(seed)
+    # ~50 us per right-hand side, 4 per RK4 substep; 18 + 6 + aids doubles per stored step
+    check_budget(f"T = {T:g} s (h = {h:g} s, dt = {dt:g} s)", 4 * 50e-6 * K * nsub, 8.0 * (K + 1) * (30 + len(aids)),
+                 "ask for a shorter T or a longer step h")
     ts = h * np.arange(K + 1)
     X = np.empty((K + 1, 18))
     na = sum(len(a.components) for a in aids)

@@ -16,14 +16,13 @@ from typing import Callable
 import numpy as np
 
 from gravalign._params import Experiment
+from gravalign.validation import check_real_array
 
 
 def _vec3(name, x):
-    a = np.asarray(x, dtype=float).reshape(-1)
+    a = check_real_array(name, x).reshape(-1)
     if a.shape != (3,):
         raise ValueError(f"{name} must have 3 components, got shape {np.shape(x)}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} must be finite, got {x!r}")
     return a
 
 
