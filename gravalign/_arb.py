@@ -83,7 +83,7 @@ def arb_mat_mid(m) -> np.ndarray:
 
 
 def _lg_abs(x) -> float:
-    """log10 |x| of an exact arb midpoint or radius (no underflow at any precision; -inf at 0)."""
+    """log10 ``|x|`` of an exact arb midpoint or radius (no underflow at any precision; -inf at 0)."""
     if x == 0:
         return -math.inf
     man, exp = x.man_exp()
@@ -126,7 +126,7 @@ _ONES: dict = {}
 
 
 def arb_mat_lg_rel_width_bound(m) -> float:
-    """An upper bound of log10(max radius / max |midpoint|) over the entries of a square
+    """An upper bound of log10(max radius / max ``|midpoint|``) over the entries of a square
     arb_mat whose diagonal is positive (a Gram matrix or its inverse), computed in C.
 
     The radius of the ball ``1^T m 1`` (exact ones; Arb rounds every radius up) is at least

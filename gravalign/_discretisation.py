@@ -232,7 +232,7 @@ def noise_factor(F, Gw, h: float, nodes: int = 8) -> np.ndarray:
     any factorisation of Qd, then compressed by one QR to a triangular n x n factor.  The
     interval is split so that each piece spans at most 0.5 / rho(F) (rho the spectral radius:
     Earth rate, Schuler frequency, 1/correlation times); with ``nodes`` = 8 per piece the
-    quadrature is exact to float64 precision for this model (measured: |L L^T - Qd| below 1e-11
+    quadrature is exact to float64 precision for this model (measured: ``|L L^T - Qd|`` below 1e-11
     of sqrt(Qd_ii Qd_jj), against the Van Loan Qd at 40 digits).
 
     Why not factor Qd: its diagonally scaled form has eigenvalues from ~1 down to ~1e-10 in

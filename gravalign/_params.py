@@ -96,7 +96,7 @@ class Site:
 
     @property
     def at_pole(self) -> bool:
-        """True when w lies on ox3 (|phi| = 90 deg): the paper's unobservable case."""
+        """True when w lies on ox3 (``|phi|`` = 90 deg): the paper's unobservable case."""
         return abs(self.latitude) == 90.0
 
 

@@ -8,11 +8,11 @@ piecewise constant: it is discretised per orientation and run as a
 
 Schedules (Rz, Rx: turns by the angle about ox3 up and ox1 east):
 
-``none``      one orientation, I (the unturned IMU);
-``z180``      two positions: I, Rz(180);
-``z90``       four positions: I, Rz(90), Rz(180), Rz(270);
-``z180x180``  four positions with a flip about the east axis: I, Rz(180), Rx(180), Rx(180) Rz(180),
-              so every instrument axis, the vertical one included, spends half the period reversed.
+* ``none``: one orientation, I (the unturned IMU);
+* ``z180``: two positions, I, Rz(180);
+* ``z90``: four positions, I, Rz(90), Rz(180), Rz(270);
+* ``z180x180``: four positions with a flip about the east axis, I, Rz(180), Rx(180), Rx(180) Rz(180),
+  so every instrument axis, the vertical one included, spends half the period reversed.
 
 The turns themselves are taken as instantaneous (their duration, seconds, against dwells of
 minutes).  Command-line grammar (:func:`parse_rotation`): ``KIND:DWELL`` with DWELL a number

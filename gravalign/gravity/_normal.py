@@ -3,20 +3,20 @@
 G0 is the normal *gravitation* (the attraction of the level ellipsoid, without the centrifugal
 term: the model's frame ox rotates with the Earth and eq. (1) carries the rotation through w), g the
 anomaly relative to it.  boule (the field's package, closed-form ellipsoidal-harmonic expressions)
-gives the potential V of any point and |gamma|, the normal gravity on the ellipsoid.
+gives the potential V of any point and ``|gamma|``, the normal gravity on the ellipsoid.
 
 :class:`NormalField` holds, at a site of geodetic latitude phi and height H (longitude 0, axes ox =
 east, north, up of the ellipsoidal normal, origin the Earth's centre):
 
 * ``q``     the site's geocentric position in ox (it is not along ox3: the geodetic normal misses the
             centre by N e^2 sin(phi) cos(phi) along north);
-* ``G0``    the gravitation there, = -|gamma| e3 - omega^2 r_perp (boule's |gamma| along the normal,
+* ``G0``    the gravitation there, = -``|gamma|`` e3 - omega^2 r_perp (boule's ``|gamma|`` along the normal,
             minus the centrifugal acceleration);
 * ``Gamma`` the gravitation gradient dG/dr (3 x 3, symmetric, trace 0: V is harmonic), by central
             differences of boule's V (step 1 km);
-* ``gravitation(r)`` = -GM r / |r|^3 + the second-order expansion about q of the rest (the
+* ``gravitation(r)`` = -GM r / ``|r|``^3 + the second-order expansion about q of the rest (the
             flattening's part, ~1e-3 of G: its gradient ``Gamma_rest`` and third derivatives
-            ``Tens``, step 5 km, by differences of boule's V minus GM/|r|).  The central part is
+            ``Tens``, step 5 km, by differences of boule's V minus GM/``|r|``).  The central part is
             exact at any distance, the rest to ~60 J2 G (d/R)^3 (measured against differences of
             boule's V: <= 7e-8 m/s^2 within 20 km, the check's own noise; 3e-7 m/s^2 at 60 km,
             where a free-inertial vertical channel is after 3 h).
@@ -56,7 +56,7 @@ class NormalField:
     Tens : (3, 3, 3) array
         Second derivatives of the non-central part's gravitation, 1/(m s^2).
     gamma : float
-        |normal gravity| at the site (boule), m/s^2.
+        ``|normal gravity|`` at the site (boule), m/s^2.
     omega : float
         WGS-84 angular velocity, rad/s.
     gm : float
@@ -198,7 +198,7 @@ def _third(Vat, ei, ej, ek):
 
 
 def normal_experiment(latitude: float = 45.0, height: float = 0.0, **changes):
-    """The paper's experiment with the WGS-84 site: radius |q|, GM and the Earth rate of WGS-84.
+    """The paper's experiment with the WGS-84 site: radius ``|q|``, GM and the Earth rate of WGS-84.
 
     Parameters
     ----------

@@ -190,7 +190,7 @@ class TidePeaks:
     Attributes
     ----------
     vertical, horizontal : float
-        max |a3|, max |(a1, a2)|, m/s^2 (elastic Earth).
+        max ``|a3|``, max ``|(a1, a2)|``, m/s^2 (elastic Earth).
     vertical_rigid, horizontal_rigid : float
         The same for the rigid Earth, m/s^2.
     latitude : float

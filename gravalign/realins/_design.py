@@ -189,7 +189,7 @@ def pair_study(exp: Experiment | None = None, first: str = "g1", second: str = "
                configs=(CONFIGS[0], CONFIGS[1]), variant: str = "derived-gradient", hours: float = 24.0) -> PairStudy:
     """How two states share what the data tell: sigma of each and their correlation over time.
 
-    With ``second`` a tilt and ``scale`` = |G0| (the default for beta), the deflection-of-the-vertical
+    With ``second`` a tilt and ``scale`` = ``|G0|`` (the default for beta), the deflection-of-the-vertical
     / tilt ambiguity; with ``second`` an accelerometer error, the g / f separation by rotation.
     sigma comes from the square-root form; the correlation from the covariance of the Joseph form
     (full P at every step; its sigma agree with the square-root form's to ~1e-3 here).

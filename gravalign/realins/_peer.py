@@ -235,7 +235,7 @@ class SimulatorDivergence:
     sim_dq : dict
         Case -> {field: (K, 3)} simulator J^q (ox = ENU), m.
     divergence : dict
-        Case -> {field: (K,) running max |sim - inu| / running max |inu| over the 3 components}.
+        Case -> {field: (K,) running max ``|sim - inu|`` / running max ``|inu|`` over the 3 components}.
     hours_within : dict
         Case -> {field: first time (h) after 10 min where the divergence exceeds ``tol``, or the
         horizon}.

@@ -128,11 +128,11 @@ class PsiEquivalence:
     Attributes
     ----------
     max_abs_diff : float
-        max |T F T^-1 - A_psi|, 1/s.
+        max ``|T F T^-1 - A_psi|``, 1/s.
     rel_diff : float
-        That over max |A_psi| (round-off: ~1e-16).
+        That over max ``|A_psi|`` (round-off: ~1e-16).
     H_diff : float
-        max |H T^-1 - [I6 0]|: the residuals' noise-free parts are dr and dv.
+        max ``|H T^-1 - [I6 0]|``: the residuals' noise-free parts are dr and dv.
     variant : str
         The model variant compared.
     """
@@ -235,7 +235,7 @@ def eigen_periods(exp: Experiment, variant: str = "derived-gradient") -> EigenPe
 
 
 def longitude_null_vector(exp: Experiment, names) -> np.ndarray:
-    """The closed-form unobservable direction: a rotation psi = w/|w| about the spin axis, g = psi x f_sp,
+    """The closed-form unobservable direction: a rotation psi = w/``|w|`` about the spin axis, g = psi x f_sp,
     dr = dv = 0, sensor errors 0, an aid bias b = -beta (= psi); scaled so that dq1 = 1.
 
     Parameters
@@ -277,7 +277,7 @@ class LongitudeDirection:
     angle_arcsec : float
         Angle between that beta (its line) and the spin axis w, arcsec.
     closed_form_diff : float
-        max |null vector - :func:`longitude_null_vector`| over max |closed form| (dq1 = 1 both).
+        max |null vector - :func:`longitude_null_vector`| over max ``|closed form|`` (dq1 = 1 both).
     null_space : tuple of dict
         The Gramian's null space as displayed.
     aids : tuple of str
@@ -339,7 +339,7 @@ def deflection_mgal(arcsec, gravity: float | None = None, exp: Experiment | None
     arcsec : float
         Deflection, arcsec, >= 0.
     gravity : float, optional
-        |G|, m/s^2 (default GM / R^2 of ``exp`` or of the paper's site).
+        ``|G|``, m/s^2 (default GM / R^2 of ``exp`` or of the paper's site).
     exp : Experiment, optional
         Site.
 
@@ -361,7 +361,7 @@ def mgal_to_deflection_arcsec(mgal, gravity: float | None = None, exp: Experimen
     mgal : float
         Horizontal g, mGal, >= 0.
     gravity : float, optional
-        |G|, m/s^2.
+        ``|G|``, m/s^2.
     exp : Experiment, optional
         Site.
 

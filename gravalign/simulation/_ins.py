@@ -44,7 +44,7 @@ difference equations
 obtained from the INS equations by subtracting the truth without any approximation (the
 fixed-base identities q' = Omega q + p = 0 and F = -G_true - Omega p cancel exactly).  Its
 error-free run is zero to the last bit.  ``form="physical"`` integrates q^, p^, C as the INS
-does (it carries |q| = 6.4e6 m and |G| = 9.8 m/s^2 through every step); it agrees with the
+does (it carries ``|q|`` = 6.4e6 m and ``|G|`` = 9.8 m/s^2 through every step); it agrees with the
 difference form to round-off, about 1e-12 of the residuals (measured: 8e-7 m on residuals of
 6e5 m after a day with the reference errors of :mod:`gravalign.simulation`), and is kept as
 the independent check of the difference form (``tests/test_simulation.py``).
@@ -174,7 +174,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         C turned, q^ and p^ kept), a Gauss-Markov GNSS position error b (q_GNSS = q + n + b,
         ``info["cq"]`` = -b, the model's state) and white GNSS velocity noise on J^p.
     field : {"central", "normal"}
-        G0: the central field -GM r / |r|^3 with the base at q = (0, 0, R) (the model's sphere), or
+        G0: the central field -GM r / ``|r|``^3 with the base at q = (0, 0, R) (the model's sphere), or
         the WGS-84 normal gravitation about the geodetic site at ``exp``'s latitude, height 0
         (:func:`gravalign.gravity.normal_field`, boule; q its geocentric position in ox).
         With "normal", :func:`gravalign.gravity.normal_experiment` gives the matching
