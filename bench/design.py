@@ -21,7 +21,7 @@ def main():
         t = time.perf_counter()
         sol = solve_attitude_sigma(exp, variant="derived-gradient", rotation=rot, hours=24.0, target=1e-6, aids=aids)
         dt = time.perf_counter() - t
-        root = "out of reach" if sol.attitude_sigma is None else f"{sol.attitude_sigma / ga.aids.ARCSEC:.5g} arcsec"
+        root = "out of reach" if sol.attitude_sigma is None else f"{sol.attitude_sigma / ga.units.ARCSEC:.5g} arcsec"
         print(f"design {rot or 'fixed IMU'}: {root} ({sol.limiting}), {sol.runs} filter runs, {dt:.2f} s "
               f"({dt / sol.runs:.2f} s a run); target 20 s")
 

@@ -37,11 +37,11 @@ def main():
                               ("conventional", False, 400), ("mp50", False, 200), ("mp200", False, 50)):
         ratios.append(row(f"covariance_run {form} keep={keep} K={steps}",
                           lambda: budget.estimate_run(18, 6, steps, form, keep)[0],
-                          lambda: ga.covariance_run(dm, P0, steps, form=form, keep=keep)))
+                          lambda: ga.kalman.covariance_run(dm, P0, steps, form=form, keep=keep)))
     sched = ga.rotation.model_schedule(exp, "z90:30min")
     ratios.append(row("covariance_run sqrt, z90:30min schedule, K=4320",
                       lambda: budget.estimate_run(18, 6, 4320, "sqrt", False)[0],
-                      lambda: ga.covariance_run(sched, P0, 4320)))
+                      lambda: ga.kalman.covariance_run(sched, P0, 4320)))
     for Ns in (list(range(2, 501)), list(range(2, 2001, 10)), list(range(2, 12001, 2000))):
         ratios.append(row(f"condition_curve N = 2..{Ns[-1]} ({len(Ns)} values), dps 50",
                           lambda: budget.estimate_cost(Ns, 50), lambda: condition_curve(exp, N=Ns)))

@@ -26,7 +26,7 @@ def base():
     e = ga.Experiment.paper()
     dm = ga.discrete_model(e)
     P0 = ga.Prior().covariance(e, dm.state_names)
-    run = ga.covariance_run(dm, P0, 3, keep=True)
+    run = ga.kalman.covariance_run(dm, P0, 3, keep=True)
     return e, dm, P0, run
 
 
@@ -69,20 +69,20 @@ def cases():
          {"exp": {"none": None, "str": "paper", "num": 3}, "names": {"none": None, "num": 3, "str": "dq1",
                                                                        "bad": ("dq1", 7), "set": {"dq1"}}}, {}),
         ("discrete_model", ga.discrete_model, dict(exp=e), {"exp": {"none": None, "str": "paper", "num": 1.0}}, {}),
-        ("covariance_run", ga.covariance_run, dict(model=dm, P0=P0, steps=3),
+        ("covariance_run", ga.kalman.covariance_run, dict(model=dm, P0=P0, steps=3),
          {"model": {"none": None, "str": "dm", "num": 1.0},
           "P0": array_bad((18, 18)) | {"indefinite": -np.eye(18)},
           "steps": scalars(0, 2.5, -3), "form": scalars(skip=("str",)) | {"unknown": "cholesky", "mp": "mp5"},
           "keep": {"str": "yes", "num": 1, "none": None}, "health": {"str": "no", "num": 0},
           "on_failure": {"unknown": "ignore", "none": None}, "progress": {"str": "bar", "num": 3}},
          {"model": ("model",)}),
-        ("filter_data", ga.filter_data, dict(model=dm, run=run, J=J),
+        ("filter_data", ga.kalman.filter_data, dict(model=dm, run=run, J=J),
          {"model": {"none": None, "str": "dm", "2d": ga.discrete_model(ga.Experiment.paper(dims=2))},
           "run": {"none": None, "str": "run", "num": 1}, "J": array_bad((4, 6))},
          {"model": ("model", "run")}),
-        ("rts_smoother", ga.rts_smoother, dict(model=dm, run=run),
+        ("rts_smoother", ga.kalman.rts_smoother, dict(model=dm, run=run),
          {"model": {"none": None, "str": "dm"}, "run": {"none": None, "str": "run", "num": 1}}, {}),
-        ("monte_carlo", ga.monte_carlo, dict(model=dm, P0=P0, steps=3, runs=2, seed=0),
+        ("monte_carlo", ga.kalman.monte_carlo, dict(model=dm, P0=P0, steps=3, runs=2, seed=0),
          {"P0": array_bad((18, 18)), "steps": scalars(0, 2.5), "runs": scalars(0, 1.5),
           "seed": scalars(-1, 2 ** 64, 1.5), "form": {"unknown": "x", "none": None}}, {}),
         ("simulate_linear", montecarlo.simulate_linear, dict(model=dm, P0=P0, steps=3, runs=1, seed=0),
@@ -93,9 +93,9 @@ def cases():
           "models": {"none": None, "str": "dm", "bad": ("dm",)}}, {"counts": ("counts",), "models": ("models", "model")}),
         ("state_names", ga.state_names, dict(dims=3), {"dims": scalars(4, 0)}, {}),
         ("Precision", ga.Precision, dict(dps=50), {"dps": scalars(skip=("none",)) | {"small": 3, "big": 10 ** 6}}, {}),
-        ("deg_per_hour", ga.deg_per_hour, dict(x=1.0), {"x": scalars()}, {}),
-        ("mgal", ga.mgal, dict(x=1.0), {"x": scalars()}, {}),
-        ("micro_g", ga.micro_g, dict(x=1.0), {"x": scalars()}, {}),
+        ("deg_per_hour", ga.units.deg_per_hour, dict(x=1.0), {"x": scalars()}, {}),
+        ("mgal", ga.units.mgal, dict(x=1.0), {"x": scalars()}, {}),
+        ("micro_g", ga.units.micro_g, dict(x=1.0), {"x": scalars()}, {}),
         ("state_index", ga.state_index, dict(name="g1", dims=3),
          {"name": {"none": None, "num": 3, "unknown": "zz9"}, "dims": scalars(5)}, {}),
         ("condition_curve", conditioning.condition_curve, dict(exp=e, N=[2, 3]),
@@ -128,7 +128,7 @@ def cases():
           "seed": scalars(-1), "gravity": {"unknown": "newton", "none": None}}, {}),
         ("sigma_at_horizon", sweeps.sigma_at_horizon, dict(exp=e, hours=0.1),
          {"hours": scalars(0.0, -1.0, 1e300), "prior": {"str": "p", "num": 3}, "form": {"unknown": "x"}}, {}),
-        ("run_experiment", ga.run_experiment, dict(hours=0.1),
+        ("run_experiment", ga.experiments.run_experiment, dict(hours=0.1),
          {"hours": scalars(0.0, 1e300), "seed": scalars(-1, 1.5), "truth": {"unknown": "x"},
           "exp": {"str": "paper", "num": 1}}, {}),
         ("steps_for_hours", budget.steps_for_hours, dict(hours=1.0, h=20.0),

@@ -39,7 +39,7 @@ def _runs(exp, prior, N, K, seed0=100):
     """N explicitly initialised simulator runs (INS set at the GNSS fix of t = 0) and the filter."""
     dm = ga.discrete_model(exp)
     P0 = prior.covariance(exp, dm.state_names)
-    run = ga.covariance_run(dm, P0, K, keep=True)
+    run = ga.kalman.covariance_run(dm, P0, K, keep=True)
     w, q, p = fixed_base_vectors(exp)
     from scipy.spatial.transform import Rotation
     nis, nees = [], []

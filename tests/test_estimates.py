@@ -34,7 +34,7 @@ def test_runs_no_machine_could_do_are_refused_without_calibrating(monkeypatch):
     monkeypatch.setattr(budget, "_calibrate", boom)
     monkeypatch.setattr(budget, "_calibrate_gram", boom)
     with pytest.raises(ValueError, match="estimated"):
-        ga.covariance_run(ga.discrete_model(ga.Experiment.paper()), np.eye(18), 10 ** 12)
+        ga.kalman.covariance_run(ga.discrete_model(ga.Experiment.paper()), np.eye(18), 10 ** 12)
     with pytest.raises(ValueError, match="N up to 1000000"):
         condition_curve(ga.Experiment.paper(), N=range(2, 1_000_001))
 
