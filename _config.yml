@@ -34,7 +34,7 @@ sphinx:
   # the API reference page (book/api.md) renders the numpydoc docstrings
   # everything a page needs comes from pip-installed packages, nothing from a CDN: MathJax 3.2.2
   # from sphinx-mathjax-offline (the package's folder name, with hyphens), plotly.js from the plotly wheel
-  extra_extensions: [sphinx.ext.autodoc, sphinx.ext.autosummary, sphinx.ext.napoleon, sphinx-mathjax-offline]
+  extra_extensions: [sphinx.ext.autodoc, sphinx.ext.autosummary, sphinx.ext.napoleon, sphinx-mathjax-offline, sphinx_exercise]
   local_extensions:
     kernel_env: book/_ext         # the chapters' kernels: static-book marker, one BLAS thread
     plotly_js: book/_ext          # plotly.min.js on pages with gravalign.explorer figures; GRAVALIGN_STATIC_BOOK=1

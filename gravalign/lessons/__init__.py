@@ -3,11 +3,18 @@ per chapter with the studies its cells call, each returning a :class:`~gravalign
 or a frozen dataclass, so that a chapter cell is one call and the numbers have one source.
 
 Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``observability``,
-``conditioning``, ``kalman``, ``report``.
+``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`).
 """
 import importlib as _importlib
 
-_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "report")
+_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "report",
+            "exercises")
+
+
+def check(exercise_id, answer, strict=None):
+    """Check an answer to one of the book's exercises (:func:`gravalign.lessons.exercises.check`)."""
+    from .exercises import check as _check
+    return _check(exercise_id, answer, strict=strict)
 
 
 def __getattr__(name: str):
