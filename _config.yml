@@ -41,6 +41,8 @@ sphinx:
     notebook_download: book/_ext  # each chapter as .ipynb in the download menu (jupytext)
     thebe_off: book/_ext          # thebe is off: no sphinx-thebe scripts (they declare a const twice)
     page_hygiene: book/_ext       # drops a duplicated inline script, unused fontawesome.js, dead widget state
+    exercise_numbers: book/_ext   # sphinx-exercise turns numfig on: only the exercises keep their numbers
+    instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
   config:
     numfig: false                 # figures keep the paper's numbers in their captions; referenced by name
     html_context:

@@ -27,6 +27,9 @@ def _page_context(app, pagename, templatename, context, doctree):
         return
     import jupytext
     nb = jupytext.read(src)
+    if getattr(app.config, "gravalign_instructor", False):     # the instructor build: no solutions
+        from instructor import strip_solution_cells
+        strip_solution_cells(nb)
     for i, cell in enumerate(nb.cells):       # nbformat draws random cell ids: number them instead
         cell["id"] = f"cell-{i}"
     out = pathlib.Path(app.outdir) / "_sources" / f"{pagename}.ipynb"
