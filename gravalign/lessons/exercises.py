@@ -29,13 +29,23 @@ from __future__ import annotations
 import math
 import numbers
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
-__all__ = ["Exercise", "Verdict", "ExerciseError", "EXERCISES", "check", "expected", "exercise", "ids",
-           "KINDS"]
+__all__ = [
+    "EXERCISES",
+    "KINDS",
+    "Exercise",
+    "ExerciseError",
+    "Verdict",
+    "check",
+    "exercise",
+    "expected",
+    "ids",
+]
 
 KINDS = ("integer", "relative", "digits", "choice", "symbolic")
 
@@ -133,16 +143,16 @@ class Verdict:
 # stays light)
 
 def _solve_model_rank_R(latitude: float, dims: int) -> int:
-    from ..params import Experiment
     from ..model import continuous_model
+    from ..params import Experiment
     m = continuous_model(Experiment.paper(latitude=latitude, dims=dims))
     return int(np.linalg.matrix_rank(np.asarray(m.R, dtype=float)))
 
 
 def _solve_model_phi_entry(h: float, row: str, column: str) -> float:
-    from ..params import Experiment
-    from ..model import continuous_model
     from ..discretisation import discretise
+    from ..model import continuous_model
+    from ..params import Experiment
     m = continuous_model(Experiment.paper())
     d = discretise(m, h)
     names = list(m.state_names)
@@ -158,28 +168,28 @@ def _solve_derivation_term(residual: str, state: str):
 
 
 def _solve_derivation_sign_errors(latitude: float, variant: str) -> int:
-    from ..params import Experiment
     from ..derivation import compare_with_variant
+    from ..params import Experiment
     return len(compare_with_variant(Experiment.paper(latitude=latitude), variant)["H"])
 
 
 def _solve_observability_rank(latitude: float, variant: str, dims: int) -> int:
-    from ..params import Experiment
     from ..observability import observability
+    from ..params import Experiment
     return int(observability(Experiment.paper(latitude=latitude, variant=variant, dims=dims), warn=False).rank)
 
 
 def _solve_observability_lost(latitude: float, variant: str, dims: int) -> str:
-    from ..params import Experiment
     from ..observability import observability
+    from ..params import Experiment
     r = observability(Experiment.paper(latitude=latitude, variant=variant, dims=dims), warn=False)
     lost = sorted(k for k, ok in r.g_estimable.items() if not ok)
     return ",".join(lost) if lost else "none"
 
 
 def _solve_lg_mu(N: int, h: float, dps: int, normalised: bool, latitude: float) -> float:
-    from ..params import Experiment
     from ..conditioning import condition_curve
+    from ..params import Experiment
     res = condition_curve(Experiment.paper(latitude=latitude), N=[N], h=h, dps=dps)
     return float((res.normalised if normalised else res.original)[0])
 
