@@ -44,6 +44,8 @@ sphinx:
     exercise_numbers: book/_ext   # sphinx-exercise turns numfig on: only the exercises keep their numbers
     instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
   config:
+    html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
+    html_css_files: [tables.css]
     numfig: false                 # figures keep the paper's numbers in their captions; referenced by name
     html_context:
       default_mode: auto          # pydata-sphinx-theme's documented setting: light/dark as the reader's system

@@ -201,7 +201,7 @@ class AidTable:
             A Markdown table.
         """
         hs = self.hours
-        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h" for h in hs for i in (1, 2, 3)] + ["rank"]
+        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h [mGal]" for h in hs for i in (1, 2, 3)] + ["rank"]
         out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in self.rows:
             if variants and r.variant not in variants:
@@ -226,14 +226,16 @@ class AidTable:
             A Markdown table.
         """
         hs = self.hours
-        head = ["model"] + [f"σ({grp}) {h:g} h" for grp in ("g", "δq", "β") for h in hs] + ["rank", "unobservable"]
+        groups = (("g", "mGal", "sigma_g", 1 / MGAL), ("δq", "m", "sigma_dq", 1.0),
+                  ("β", "arcsec", "sigma_beta", 206264.8))
+        # one number per cell, the unit in the header
+        head = ["model"] + [f"σ({grp}{i}) {h:g} h [{unit}]" for grp, unit, _, _ in groups for h in hs
+                            for i in (1, 2, 3)] + ["rank", "unobservable"]
         out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in self.rows:
             if r.config != config:
                 continue
-            fmt = lambda a, k: ", ".join(f"{x * k:.3g}" for x in a)   # noqa: E731
-            vals = [fmt(r.sigma_g[h], 1 / MGAL) for h in hs] + [fmt(r.sigma_dq[h], 1.0) for h in hs] + \
-                [fmt(r.sigma_beta[h], 206264.8) for h in hs]
+            vals = [f"{x * k:.3g}" for _, _, attr, k in groups for h in hs for x in getattr(r, attr)[h]]
             null = "; ".join("{" + ", ".join(sorted(d)) + "}" for d in r.null_space) or "none"
             out.append("| " + " | ".join([r.model] + vals + [f"{r.rank}/{r.n}", null]) + " |")
         return "\n".join(out)

@@ -15,6 +15,7 @@ __all__ = ["ARCSEC", "sigma_table", "precision_study", "Consistency", "consisten
            "SecondOrder", "second_order_vertical", "error_budget", "budget_table", "grade_table", "g_sigma"]
 
 ARCSEC = 206264.8      #: arcseconds per radian (as printed in the tables)
+MGAL = 1e-5            #: m/s^2 per mGal
 
 #: how each group is shown: unit and factor from SI
 _SHOWN = {"g": ("mGal", 1e5), "dq": ("m", 1.0), "beta": ("arcsec", ARCSEC)}
@@ -250,7 +251,7 @@ def error_budget(exp: Experiment, steps: int = 4320) -> dict:
 
 
 def budget_table(cases: dict, label: str = "case") -> Table:
-    """sigma(g1..g3) per labelled case (m/s^2).
+    """sigma(g1..g3) per labelled case, shown in mGal (the book's unit of g).
 
     Parameters
     ----------
@@ -262,9 +263,10 @@ def budget_table(cases: dict, label: str = "case") -> Table:
     Returns
     -------
     Table
-        One row per case.
+        One row per case, one number per cell, mGal (the unit in the headers).
     """
-    return Table((label, "σ(g1)", "σ(g2)", "σ(g3)"), [(k, *v) for k, v in cases.items()], ("", ".2e", ".2e", ".2e"))
+    return Table((label, "σ(g1) [mGal]", "σ(g2) [mGal]", "σ(g3) [mGal]"),
+                 [(k, *(x / MGAL for x in v)) for k, v in cases.items()], ("", ".3g", ".3g", ".3g"))
 
 
 def grade_table(points: dict) -> Table:
@@ -278,7 +280,8 @@ def grade_table(points: dict) -> Table:
     Returns
     -------
     Table
-        One row per grade, m/s^2.
+        One row per grade, one number per cell, mGal (the unit in the headers).
     """
-    return Table(("sensor grade", "σ(g1)", "σ(g2)", "σ(g3) at 24 h [m/s²]"),
-                 [(k, p["g1"], p["g2"], p["g3"]) for k, p in points.items()], ("", ".2e", ".2e", ".2e"))
+    return Table(("sensor grade", "σ(g1) at T [mGal]", "σ(g2) at T [mGal]", "σ(g3) at T [mGal]"),
+                 [(k, p["g1"] / MGAL, p["g2"] / MGAL, p["g3"] / MGAL) for k, p in points.items()],
+                 ("", ".3g", ".3g", ".3g"))
