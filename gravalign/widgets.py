@@ -73,6 +73,8 @@ class LiveExplorer:
         self.draw, self.controls, self.figure = draw, dict(controls), None
         self.output = W.Output()
         for w in self.controls.values():
+            if hasattr(w, "continuous_update"):     # sliders: one redraw on release, never one per step
+                w.continuous_update = False         # of a drag (the figure would trail the controls)
             w.observe(self._changed, names="value")
         self.widget = W.VBox([W.HBox(list(self.controls.values())[i:i + 3])
                               for i in range(0, len(self.controls), 3)] + [self.output])

@@ -79,3 +79,14 @@ def test_static_book_shows_a_note_not_widgets(monkeypatch):
     with capture_output() as cap:
         ex._ipython_display_()
     assert "application/vnd.jupyter.widget-view+json" in cap.outputs[0].data
+
+
+def test_sliders_redraw_on_release_only():
+    """A drag must not queue one redraw per intermediate value (the figure would trail the slider)."""
+    import ipywidgets as W
+    from gravalign import widgets
+    for make in (widgets.sigma_explorer, widgets.conditioning_explorer):
+        ex = make()
+        sliders = [w for w in ex.controls.values() if isinstance(w, (W.FloatSlider, W.FloatLogSlider, W.IntSlider))]
+        assert sliders
+        assert all(w.continuous_update is False for w in sliders)

@@ -8,7 +8,7 @@ Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``o
 import importlib as _importlib
 
 _MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "report",
-            "exercises")
+            "exercises", "memo")
 
 
 def check(exercise_id, answer, strict=None):
