@@ -69,3 +69,14 @@ def test_unpicklable_result_returned_not_stored(tmp_path):
 def test_not_callable():
     with pytest.raises(ValueError, match="fn must be callable"):
         M.memo(42)
+
+
+def test_arrays_keyed_by_bytes_not_rounded_repr():
+    import numpy as np
+    a = np.full((3, 3), 1.0)
+    b = a.copy()
+    b[0, 0] += 1e-12                      # the same repr, another array
+    assert repr(a) == repr(b)
+    M.memo(_square, a)
+    M.memo(_square, b)
+    assert len(CALLS) == 2

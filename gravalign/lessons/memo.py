@@ -60,9 +60,30 @@ def memo_dir() -> pathlib.Path:
     return pathlib.Path.home() / ".cache" / "gravalign" / "memo"
 
 
+def _fingerprint(obj) -> str:
+    """A text that determines ``obj``: arrays by their bytes (numpy's repr rounds to 8 digits),
+    containers and dataclasses item by item, anything else by ``repr``."""
+    import dataclasses
+
+    import numpy as np
+    if isinstance(obj, np.ndarray):
+        data = obj.tobytes() if obj.dtype != object else repr(obj.tolist()).encode()
+        return f"ndarray({obj.dtype},{obj.shape},{hashlib.sha256(data).hexdigest()})"
+    if isinstance(obj, (list, tuple)):
+        return f"{type(obj).__name__}(" + ",".join(_fingerprint(x) for x in obj) + ")"
+    if isinstance(obj, dict):
+        return "dict(" + ",".join(f"{_fingerprint(k)}:{_fingerprint(v)}" for k, v in obj.items()) + ")"
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return f"{type(obj).__qualname__}(" + ",".join(
+            f"{f.name}={_fingerprint(getattr(obj, f.name))}" for f in dataclasses.fields(obj)) + ")"
+    if hasattr(obj, "__dict__") and not callable(obj) and type(obj).__repr__ is object.__repr__:
+        return f"{type(obj).__qualname__}({_fingerprint(vars(obj))})"
+    return repr(obj)
+
+
 def _key(fn, args, kwargs, exclude) -> str:
-    parts = [f"{fn.__module__}.{fn.__qualname__}", repr(args),
-             repr(sorted((k, v) for k, v in kwargs.items() if k not in exclude)), library_hash()]
+    parts = [f"{fn.__module__}.{fn.__qualname__}", _fingerprint(args),
+             _fingerprint({k: v for k, v in sorted(kwargs.items()) if k not in exclude}), library_hash()]
     return hashlib.sha256("\x1f".join(parts).encode()).hexdigest()[:32]
 
 
@@ -74,8 +95,9 @@ def memo(fn, *args, _exclude=("executor", "progress"), **kwargs):
     fn : callable
         A library function (module-level: its qualified name is part of the key).
     *args, **kwargs
-        Its arguments; their ``repr`` is part of the key (library objects have deterministic
-        reprs: dataclasses of numbers and strings).
+        Its arguments, part of the key: arrays by their bytes, containers and dataclasses item
+        by item, anything else by ``repr`` (an object whose repr holds its address never
+        matches: it is computed every time, never loaded wrongly).
     _exclude : tuple of str
         Keyword arguments that do not change the result (an executor, a progress callback) and
         are left out of the key.

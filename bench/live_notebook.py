@@ -1,0 +1,153 @@
+"""A chapter live, as a reader runs it: real JupyterLab, driven by Playwright with Debian's Chromium.
+
+Run on demand: ``python bench/live_notebook.py [chapter] [--moves K]`` (default: the
+conditioning chapter, 5 moves).  Starts JupyterLab on 127.0.0.1 with the repository's settings
+(``JUPYTER_CONFIG_PATH=.jupyter``: a chapter opens as a notebook), opens ``book/<chapter>.md``,
+runs all cells (menu Run > Run All Cells) and times it until every code cell has its execution
+count; then types new values into the first live slider's readout, one at a time, and times each
+from the Enter key to the new figure in the explorer's output.  Prints the run time and the
+median and worst move.  Targets (issue #17): run <= 60 s, move <= 1 s median.
+
+The browser test ``tests_browser/test_live_notebook.py`` uses :func:`live_session` for one run
+and one move.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import pathlib
+import secrets
+import socket
+import statistics
+import subprocess
+import sys
+import time
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+JUPYTER = pathlib.Path(sys.executable).with_name("jupyter")
+
+#: the slider moved and the values typed into its readout, per chapter
+MOVES = {"conditioning": ("h [s]", (200, 50, 300, 20, 150, 400, 80)),
+         "kalman": ("T [h]", (12, 6, 30, 3, 18, 9, 40))}
+
+
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@contextlib.contextmanager
+def jupyterlab():
+    """A JupyterLab server for the repository; yields its base URL with the token."""
+    port, token = _free_port(), secrets.token_hex(16)
+    env = {**os.environ, "JUPYTER_CONFIG_PATH": str(ROOT / ".jupyter"), "PYTHONPATH": str(ROOT),
+           "OPENBLAS_NUM_THREADS": "1"}
+    env.pop("GRAVALIGN_STATIC_BOOK", None)                  # a reader's kernel, not the book build's
+    cmd = [str(JUPYTER), "lab", "--no-browser", "--allow-root", f"--port={port}", "--ip=127.0.0.1",
+           f"--ServerApp.token={token}", f"--ServerApp.root_dir={ROOT}", "--ServerApp.open_browser=False",
+           "--LabApp.news_url=", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=ROOT)
+    try:
+        url = f"http://127.0.0.1:{port}"
+        t0 = time.time()
+        while time.time() - t0 < 120:
+            with contextlib.suppress(OSError):
+                socket.create_connection(("127.0.0.1", port), timeout=1).close()
+                break
+            if proc.poll() is not None:
+                raise RuntimeError("jupyter lab exited: " + proc.stderr.read().decode()[-2000:])
+            time.sleep(0.5)
+        yield url, token
+    finally:
+        proc.terminate()
+        try:
+            proc.wait(20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+
+
+_DONE = """() => {
+  const p = [...document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')].map(e => e.innerText.trim());
+  return p.length > 0 && p.every(t => /^\\[\\d+\\]:$/.test(t));
+}"""
+_ERRORS = "document.querySelectorAll('.jp-Notebook .jp-OutputArea-output[data-mime-type=\"application/vnd.jupyter.stderr\"]').length"
+
+
+def run_all(page, timeout_s: float = 600.0) -> float:
+    """Run all cells of the open notebook; seconds until every code cell has its count."""
+    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+    t0 = time.perf_counter()
+    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+    page.wait_for_function(_DONE, timeout=timeout_s * 1000, polling=200)
+    return time.perf_counter() - t0
+
+
+def _explorer_image(page) -> str:
+    return page.evaluate("""() => { const w = document.querySelector('.jp-OutputArea .widget-vbox');
+      const im = w && w.querySelector('img'); return im ? im.src.slice(-200) : ''; }""")
+
+
+def move(page, label: str, value) -> float:
+    """Type ``value`` into the readout of the slider ``label``; seconds until the figure changes."""
+    slider = page.locator(".jp-OutputArea .widget-slider", has=page.locator(".widget-label", has_text=label)).first
+    readout = slider.locator(".widget-readout")
+    before = _explorer_image(page)
+    readout.click()
+    page.keyboard.press("Control+A")
+    page.keyboard.type(str(value))
+    t0 = time.perf_counter()
+    page.keyboard.press("Enter")
+    page.wait_for_function("(b) => { const w = document.querySelector('.jp-OutputArea .widget-vbox');"
+                           " const im = w && w.querySelector('img');"
+                           " return im && im.complete && im.src.slice(-200) !== b; }", arg=before,
+                           timeout=120000, polling=20)
+    return time.perf_counter() - t0
+
+
+@contextlib.contextmanager
+def live_session(chapter: str):
+    """(page, seconds of Run All) for ``book/<chapter>.md`` open in JupyterLab."""
+    from playwright.sync_api import sync_playwright
+    with jupyterlab() as (url, token), sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        ctx = b.new_context(viewport={"width": 1400, "height": 1000})
+        ctx.set_default_timeout(120000)
+        page = ctx.new_page()
+        page.goto(f"{url}/lab/tree/book/{chapter}.md?token={token}")
+        page.wait_for_selector(".jp-NotebookPanel .jp-Notebook .jp-CodeCell", timeout=120000)
+        page.wait_for_function("() => { const s = document.querySelector('.jp-Notebook-ExecutionIndicator');"
+                               " return !s || s.getAttribute('data-status') === 'idle'; }", timeout=120000)
+        page.wait_for_timeout(1000)
+        seconds = run_all(page)
+        try:
+            yield page, seconds
+        finally:
+            ctx.close()
+            b.close()
+
+
+def main(argv=None):
+    import argparse
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("chapter", nargs="?", default="conditioning", choices=sorted(MOVES))
+    ap.add_argument("--moves", type=int, default=5)
+    a = ap.parse_args(argv)
+    label, values = MOVES[a.chapter]
+    with live_session(a.chapter) as (page, seconds):
+        errors = page.evaluate(_ERRORS)
+        print(f"{a.chapter}: Run All {seconds:.1f} s (target <= 60 s); stderr outputs: {errors}")
+        times = []
+        for v in values[:a.moves]:
+            dt = move(page, label, v)
+            times.append(dt)
+            print(f"  {label} -> {v}: new figure after {dt:.2f} s")
+        print(f"move to new figure: median {statistics.median(times):.2f} s, worst {max(times):.2f} s "
+              f"(target <= 1 s median)")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,160 @@
+"""What a reader sees of the exercises and the tables (headless Debian Chromium via Playwright).
+
+* at 1280 px no table is wider than the page column: a wide table scrolls inside it (its
+  container's box stays in the column) and its first column stays in view (``sticky``);
+* no numeric table cell holds more than one number (comma-separated triples were the issue);
+* every exercise is numbered, every solution is collapsed until its toggle is pressed;
+* the instructor build (``_build/instructor/html``, if it was made: README, "Rebuilding while
+  writing") has the exercises and no solution.
+"""
+import functools
+import http.server
+import pathlib
+import re
+import threading
+
+import pytest
+
+playwright = pytest.importorskip("playwright.sync_api")
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+BUILD = ROOT / "_build" / "html"
+INSTRUCTOR = ROOT / "_build" / "instructor" / "html"
+CHROMIUM = "/usr/bin/chromium"
+ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
+        "--disable-component-update", "--disable-sync"]
+
+
+def _toc_files() -> list:
+    from gravalign.lessons.toc import toc_files
+    return toc_files(ROOT)
+
+
+PAGES = sorted(f"{f}.html" for f in _toc_files())
+EXERCISE_PAGES = sorted(f"{f}.html" for f in _toc_files()
+                        if "{exercise}" in (ROOT / f"{f}.md").read_text(encoding="utf-8"))
+
+
+def _serve(directory):
+    class Quiet(http.server.SimpleHTTPRequestHandler):
+        def log_message(self, *args):
+            pass
+
+    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(directory)))
+    threading.Thread(target=httpd.serve_forever, daemon=True).start()
+    return httpd, f"http://127.0.0.1:{httpd.server_address[1]}"
+
+
+@pytest.fixture(scope="module")
+def server(request):
+    if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
+        request.getfixturevalue("book_build")
+    if not (BUILD / "index.html").exists():
+        pytest.fail("no built book: run the README's book command first")
+    httpd, url = _serve(BUILD)
+    yield url
+    httpd.shutdown()
+
+
+@pytest.fixture(scope="module")
+def browser():
+    import os
+    if not pathlib.Path(CHROMIUM).exists():
+        msg = f"{CHROMIUM} not found: `apt-get install chromium` (Debian's; .ci/run installs it)"
+        if os.environ.get("CI"):
+            pytest.fail(msg)
+        pytest.skip(msg)
+    with playwright.sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
+        yield b
+        b.close()
+
+
+def _page(browser, url):
+    ctx = browser.new_context(viewport={"width": 1280, "height": 900})
+    ctx.set_default_timeout(60000)
+    page = ctx.new_page()
+    page.route("**/*", lambda r: r.continue_() if r.request.url.startswith(url.split("/book/")[0]) else r.abort())
+    page.goto(url, wait_until="load")
+    return ctx, page
+
+
+_TABLES = """() => {
+  const col = document.querySelector('article.bd-article') || document.querySelector('main');
+  const right = col.getBoundingClientRect().right;
+  return [...col.querySelectorAll('table')].map((t, k) => {
+    const box = t.closest('.pst-scrollable-table-container') || t;
+    const cs = getComputedStyle(box);
+    const first = t.querySelector('tbody tr td:first-child, tbody tr th:first-child');
+    return {k, head: [...t.querySelectorAll('thead th')].map(e => e.innerText.trim()),
+            cells: [...t.querySelectorAll('tbody td')].map(e => e.innerText.trim()),
+            boxRight: box.getBoundingClientRect().right, colRight: right,
+            scrolls: t.scrollWidth > box.clientWidth + 1, overflowX: cs.overflowX,
+            sticky: first ? getComputedStyle(first).position : null};
+  });
+}"""
+
+# a number: 12, -3.5, 1.2e-05, 0.1 (not the rank "16/18" nor words with digits like "g1")
+_NUMBER = re.compile(r"(?<![\w./])[-−+]?\d+(?:\.\d+)?(?:[eE][-−+]?\d+)?(?![\w/])")
+
+
+@pytest.mark.parametrize("page_path", PAGES)
+def test_tables_fit_the_column_at_1280px(server, browser, page_path):
+    ctx, page = _page(browser, f"{server}/{page_path}")
+    tables = page.evaluate(_TABLES)
+    ctx.close()
+    for t in tables:
+        assert t["boxRight"] <= t["colRight"] + 1, \
+            f"{page_path}: table {t['k']} {t['head'][:3]} is wider than the page column"
+        if t["scrolls"]:
+            assert t["overflowX"] in ("auto", "scroll"), f"{page_path}: wide table {t['k']} is cut off, not scrollable"
+            assert t["sticky"] == "sticky", f"{page_path}: wide table {t['k']}: first column not fixed"
+
+
+@pytest.mark.parametrize("page_path", PAGES)
+def test_numeric_cells_hold_one_number(server, browser, page_path):
+    ctx, page = _page(browser, f"{server}/{page_path}")
+    tables = page.evaluate(_TABLES)
+    ctx.close()
+    for t in tables:
+        for c in t["cells"]:
+            nums = _NUMBER.findall(c)
+            # a cell that is a list of numbers (no words) must hold one
+            if len(nums) > 1 and not re.search(r"[A-Za-zα-ωΑ-Ω]{2,}", c):
+                pytest.fail(f"{page_path}: table {t['k']} {t['head'][:3]}: cell {c!r} holds {len(nums)} numbers")
+
+
+@pytest.mark.parametrize("page_path", EXERCISE_PAGES)
+def test_exercises_numbered_solutions_collapsed(server, browser, page_path):
+    ctx, page = _page(browser, f"{server}/{page_path}")
+    exercises = page.evaluate("[...document.querySelectorAll('.exercise')].map(e => e.querySelector("
+                              "'.admonition-title').innerText)")
+    assert exercises and all(re.match(r"Exercise \d+", e) for e in exercises), exercises
+    sols = page.query_selector_all(".solution.dropdown")
+    assert len(sols) >= len(exercises) - 1 and sols, "every exercise has a solution"
+    for s in sols:
+        body = s.query_selector("section, .cell")
+        assert body is not None
+        assert not body.is_visible(), f"{page_path}: a solution is shown expanded"
+    # pressing the first toggle shows its code
+    sols[0].query_selector(".admonition-title, button.toggle-button").click()
+    page.wait_for_timeout(500)
+    assert sols[0].query_selector(".cell, pre").is_visible()
+    ctx.close()
+
+
+def test_instructor_build_has_no_solutions(browser):
+    if not (INSTRUCTOR / "index.html").exists():
+        pytest.skip("no instructor build in _build/instructor/html (README: 'Rebuilding while writing')")
+    httpd, url = _serve(INSTRUCTOR)
+    try:
+        for page_path in EXERCISE_PAGES:
+            ctx, page = _page(browser, f"{url}/{page_path}")
+            n_ex = page.evaluate("document.querySelectorAll('.exercise').length")
+            n_sol = page.evaluate("document.querySelectorAll('.solution').length")
+            text = page.evaluate("document.body.innerText")
+            ctx.close()
+            assert n_ex > 0, page_path
+            assert n_sol == 0 and "Solution to" not in text, f"{page_path}: a solution in the instructor build"
+    finally:
+        httpd.shutdown()
