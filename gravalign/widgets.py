@@ -164,10 +164,31 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     """
     import gravalign as ga
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
-    dm = ga.discrete_model(exp)
     steps = max(1, int(round(hours * 3600 / h)))
+    t, sigma, names = _sigma_run(exp, steps)
+    return ga.figures.fig_sigmas(t, sigma, names, "g", exp)
+
+
+#: covariance runs of the live sigma explorer: (Experiment, steps) -> (t, sigma, state names)
+_RUNS: dict = {}
+_RUNS_MAX = 16
+
+
+def _sigma_run(exp, steps):
+    """(t, sigma, names) of the square-root run over ``steps``; a run of the same experiment over
+    more steps is sliced (a shorter horizon T is its first part: the filter is causal), and the
+    last runs are kept, so moving T back or returning to a setting redraws at once."""
+    import gravalign as ga
+    longer = [k for k in _RUNS if k[0] == exp and k[1] >= steps]
+    if longer:
+        t, sigma, names = _RUNS[min(longer, key=lambda k: k[1])]
+        return t[:steps + 1], sigma[:steps + 1], names
+    dm = ga.discrete_model(exp)
     run = ga.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
-    return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
+    if len(_RUNS) >= _RUNS_MAX:
+        _RUNS.pop(next(iter(_RUNS)))
+    _RUNS[(exp, steps)] = (run.t, run.sigma, tuple(dm.state_names))
+    return _RUNS[(exp, steps)]
 
 
 def sigma_explorer() -> LiveExplorer:
