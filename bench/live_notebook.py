@@ -50,7 +50,8 @@ def jupyterlab():
     cmd = [str(JUPYTER), "lab", "--no-browser", "--allow-root", f"--port={port}", "--ip=127.0.0.1",
            f"--ServerApp.token={token}", f"--ServerApp.root_dir={ROOT}", "--ServerApp.open_browser=False",
            "--LabApp.news_url=", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
-    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, cwd=ROOT)
+    log = open(os.environ.get("LIVE_LAB_LOG", os.devnull), "w")
+    proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=log, cwd=ROOT)
     try:
         url = f"http://127.0.0.1:{port}"
         t0 = time.time()
@@ -59,7 +60,7 @@ def jupyterlab():
                 socket.create_connection(("127.0.0.1", port), timeout=1).close()
                 break
             if proc.poll() is not None:
-                raise RuntimeError("jupyter lab exited: " + proc.stderr.read().decode()[-2000:])
+                raise RuntimeError(f"jupyter lab exited with status {proc.returncode}")
             time.sleep(0.5)
         yield url, token
     finally:
@@ -70,9 +71,27 @@ def jupyterlab():
             proc.kill()
 
 
+def wait_for_kernel(url: str, token: str, path: str, timeout_s: float = 180.0) -> None:
+    """Until the server has an idle kernel session for ``path`` (the page's status shows "idle"
+    before its kernel exists)."""
+    import json
+    import urllib.request
+    t0 = time.time()
+    while time.time() - t0 < timeout_s:
+        with contextlib.suppress(OSError, ValueError):
+            with urllib.request.urlopen(f"{url}/api/sessions?token={token}", timeout=5) as r:
+                for sess in json.load(r):
+                    if sess.get("path") == path and (sess.get("kernel") or {}).get("execution_state") == "idle":
+                        return
+        time.sleep(0.5)
+    raise TimeoutError(f"no idle kernel for {path} after {timeout_s:g} s")
+
+
 _DONE = """() => {
+  // JupyterLab renders only the cells in view (windowing): cells run in order, so the last code
+  // cell holding its execution count means every cell ran
   const p = [...document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')].map(e => e.innerText.trim());
-  return p.length > 0 && p.every(t => /^\\[\\d+\\]:$/.test(t));
+  return p.length > 0 && /^\\[\\d+\\]:$/.test(p[p.length - 1]) && !p.includes('[*]:');
 }"""
 _ERRORS = "document.querySelectorAll('.jp-Notebook .jp-OutputArea-output[data-mime-type=\"application/vnd.jupyter.stderr\"]').length"
 
@@ -119,10 +138,13 @@ def live_session(chapter: str):
         page = ctx.new_page()
         page.goto(f"{url}/lab/tree/book/{chapter}.md?token={token}")
         page.wait_for_selector(".jp-NotebookPanel .jp-Notebook .jp-CodeCell", timeout=120000)
+        wait_for_kernel(url, token, f"book/{chapter}.md")
+        print(f"{chapter}: kernel idle", file=sys.stderr, flush=True)
         page.wait_for_function("() => { const s = document.querySelector('.jp-Notebook-ExecutionIndicator');"
-                               " return !s || s.getAttribute('data-status') === 'idle'; }", timeout=120000)
+                               " return s && s.getAttribute('data-status') === 'idle'; }", timeout=120000)
         page.wait_for_timeout(1000)
         seconds = run_all(page)
+        print(f"{chapter}: Run All done", file=sys.stderr, flush=True)
         try:
             yield page, seconds
         finally:
@@ -133,13 +155,18 @@ def live_session(chapter: str):
 def main(argv=None):
     import argparse
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("chapter", nargs="?", default="conditioning", choices=sorted(MOVES))
+    ap.add_argument("chapter", nargs="?", default="conditioning",
+                    help=f"a chapter of book/ (sliders moved in: {', '.join(sorted(MOVES))})")
     ap.add_argument("--moves", type=int, default=5)
     a = ap.parse_args(argv)
-    label, values = MOVES[a.chapter]
+    if not (ROOT / "book" / f"{a.chapter}.md").is_file():
+        ap.error(f"chapter must be a file book/<chapter>.md, got {a.chapter!r}")
+    label, values = MOVES.get(a.chapter, (None, ()))
     with live_session(a.chapter) as (page, seconds):
         errors = page.evaluate(_ERRORS)
         print(f"{a.chapter}: Run All {seconds:.1f} s (target <= 60 s); stderr outputs: {errors}")
+        if label is None:
+            return
         times = []
         for v in values[:a.moves]:
             dt = move(page, label, v)
