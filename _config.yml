@@ -46,6 +46,7 @@ sphinx:
   config:
     html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
     html_css_files: [tables.css]
+    math_numfig: false            # equations keep their own numbers when sphinx-exercise turns numfig on
     numfig: false                 # figures keep the paper's numbers in their captions; referenced by name
     html_context:
       default_mode: auto          # pydata-sphinx-theme's documented setting: light/dark as the reader's system

@@ -241,7 +241,8 @@ sys.path.insert(0, {ext!r})
 extensions = ["myst_nb", "sphinx_exercise", "sphinx_togglebutton", "instructor", "exercise_numbers",
               "notebook_download"]
 nb_execution_mode = "off"
-myst_enable_extensions = ["colon_fence", "dollarmath"]
+myst_enable_extensions = ["colon_fence", "dollarmath", "amsmath"]
+math_numfig = False
 exclude_patterns = ["_b", "jupyter_execute"]
 """
 
@@ -256,6 +257,12 @@ kernelspec:
   name: python3
 ---
 # Mini
+
+$$
+x = 1
+$$ (eq-mini)
+
+See {eq}`eq-mini`.
 
 :::{exercise}
 :label: ex-mini-1

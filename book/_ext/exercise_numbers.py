@@ -4,11 +4,12 @@ sphinx-exercise numbers its exercises through Sphinx's ``numfig``, which it swit
 whole book; this book's figures keep the paper's numbers in their captions (``numfig: false``
 in ``_config.yml``).  After Sphinx has assigned the numbers, every figure type but
 ``exercise`` loses its number again, so figures, tables and code blocks look as before and
-the exercises read "Exercise 1", "Exercise 2", ...
+the exercises read "Exercise 1", "Exercise 2", ...  (Equations keep the math domain's own
+numbers: ``math_numfig: false`` in ``_config.yml``.)
 """
 from __future__ import annotations
 
-KEEP = ("exercise",)
+KEEP = ("exercise", "displaymath")   # displaymath: Sphinx's math domain looks it up (math_numfig is off)
 
 
 def _only_exercises(app, env):
