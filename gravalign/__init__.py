@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import importlib
 
-from .params import SENSOR_GRADES, Experiment, Gnss, Sensors, Site, deg_per_hour, mgal, micro_g
-from .precision import FLOAT64, ExactPrecision, Precision
-from .variants import VARIANTS, Variant, get_variant, register_variant
-from .model import ContinuousModel, continuous_model, state_index, state_names
-from .discretisation import DiscreteModel, ModelSchedule, discrete_model, discretise
-from .prior import Prior
-from .kalman import FilterBreakdown, FilterRun, covariance_run, filter_data, rts_smoother
+from gravalign.params import SENSOR_GRADES, Experiment, Gnss, Sensors, Site, deg_per_hour, mgal, micro_g
+from gravalign.precision import FLOAT64, ExactPrecision, Precision
+from gravalign.variants import VARIANTS, Variant, get_variant, register_variant
+from gravalign.model import ContinuousModel, continuous_model, state_index, state_names
+from gravalign.discretisation import DiscreteModel, ModelSchedule, discrete_model, discretise
+from gravalign.prior import Prior
+from gravalign.kalman import FilterBreakdown, FilterRun, covariance_run, filter_data, rts_smoother
 
 _LAZY_FUNCTIONS = {"monte_carlo": "montecarlo", "run_experiment": "experiments"}
 _SUBMODULES = ("kalman", "kalman_arb", "montecarlo", "experiments", "simulation", "derivation", "verification",

@@ -1,6 +1,6 @@
 """``python -m gravalign`` -- see :mod:`gravalign.cli`."""
 import sys
 
-from .cli import main
+from gravalign.cli import main
 
 sys.exit(main())

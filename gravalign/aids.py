@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import check_choice, check_range
+from gravalign.params import check_choice, check_range
 
 __all__ = ["ARCSEC", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
 
@@ -221,7 +221,7 @@ def aided_prior(exp, names, prior=None, aids=()) -> np.ndarray:
     (n, n) array
         Diagonal covariance, SI^2, in the order of ``names``.
     """
-    from .prior import Prior
+    from gravalign.prior import Prior
     prior = prior or Prior()
     bias = {nm: a.bias for a in check_aids(aids) for nm in a.bias_names}
     base = [nm for nm in names if nm not in bias]

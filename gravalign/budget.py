@@ -106,7 +106,7 @@ def estimate_cost(Ns, dps: int) -> float:
     float
         Seconds.
     """
-    from .precision import working_digits   # late import: precision -> params -> validation -> here
+    from gravalign.precision import working_digits   # late import: precision -> params -> validation -> here
 
     def at(work):
         return 2e-7 * work ** 2 + max(Ns) * 6e-6 * work + len(Ns) * (3e-3 + 2e-5 * work)

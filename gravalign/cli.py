@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from .params import EARTH_RADIUS, EARTH_RATE, Experiment
+from gravalign.params import EARTH_RADIUS, EARTH_RATE, Experiment
 
 __all__ = ["main", "build_parser"]
 
@@ -50,7 +50,7 @@ def experiment_from_args(args, **extra) -> Experiment:
 
 
 def _model(args):
-    from .model import continuous_model
+    from gravalign.model import continuous_model
     m = continuous_model(experiment_from_args(args))
     return {"F": m.F, "H": m.H, "R": m.R, "Qc": m.Qc, "state_names": list(m.state_names),
             "meas_names": list(m.meas_names), "variant": m.variant.name, "dims": m.dims}
@@ -58,17 +58,17 @@ def _model(args):
 
 def _variants(args):
     experiment_from_args(args)                      # the common options are validated too
-    from .variants import VARIANTS
+    from gravalign.variants import VARIANTS
     return [{"name": v.name, "description": v.description} for v in VARIANTS.values()]
 
 
 def _observability(args):
-    from .observability import observability
+    from gravalign.observability import observability
     if args.aid or args.rotation:                   # aided / turned: the period Gramian (gravalign.gramian)
         if args.tau is not None:
             raise ValueError("tau is the time scale of the constant model's Krylov operator; with --aid or "
                              "--rotation the period Gramian is used and tau does not apply: leave it out")
-        from .gramian import gramian_observability
+        from gravalign.gramian import gramian_observability
         return gramian_observability(experiment_from_args(args), args.rotation, args.aid, dps=args.dps).as_dict()
     return observability(experiment_from_args(args), dps=args.dps, tau=args.tau, warn=False).as_dict()
 
@@ -90,9 +90,9 @@ def _announce(label: str, seconds: float) -> None:
 
 
 def _conditioning(args):
-    from .budget import estimate_cost
-    from .conditioning import condition_curve, parse_N
-    from .validation import check_digits
+    from gravalign.budget import estimate_cost
+    from gravalign.conditioning import condition_curve, parse_N
+    from gravalign.validation import check_digits
     exp = experiment_from_args(args)
     Ns = parse_N(args.N)
     _announce("conditioning", estimate_cost(Ns, check_digits("dps", args.dps)))
@@ -100,10 +100,10 @@ def _conditioning(args):
 
 
 def _filter(args):
-    from .discretisation import discrete_model
-    from .kalman import covariance_run
-    from .validation import check_count, check_positive
-    from .prior import Prior
+    from gravalign.discretisation import discrete_model
+    from gravalign.kalman import covariance_run
+    from gravalign.validation import check_count, check_positive
+    from gravalign.prior import Prior
     hours = check_positive("hours", args.hours)
     every = check_count("every", args.every, minimum=0)
     exp = experiment_from_args(args, h=args.h)
@@ -113,12 +113,12 @@ def _filter(args):
     if steps < 1:
         raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
     if not isinstance(args.form, str) or not args.form.startswith("mp"):
-        from .validation import check_choice
+        from gravalign.validation import check_choice
         check_choice("form", args.form, ("conventional", "joseph", "sqrt"), also="or mpNN")
     else:
-        from .kalman_arb import parse_mp_form
+        from gravalign.kalman_arb import parse_mp_form
         parse_mp_form(args.form)
-    from .budget import check_budget, estimate_run
+    from gravalign.budget import check_budget, estimate_run
     n = 18 if exp.dims == 3 else 14
     est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
                        f"{exp.h:g} s, form {args.form!r})",
@@ -126,8 +126,8 @@ def _filter(args):
     _announce("filter", est)
     progress = _progress("filter cycle")
     if args.aid or args.rotation:                   # aids and IMU rotation (gravalign.aids, gravalign.rotation)
-        from .aids import aided_prior, check_aids
-        from .rotation import model_schedule, parse_rotation
+        from gravalign.aids import aided_prior, check_aids
+        from gravalign.rotation import model_schedule, parse_rotation
         aids, rot = check_aids(args.aid), parse_rotation(args.rotation)
         dm = model_schedule(exp, rot, aids)
         run = covariance_run(dm, aided_prior(exp, dm.state_names, prior, aids), steps, form=args.form,
@@ -146,7 +146,7 @@ def _filter(args):
 
 
 def _figures(args):
-    from .gallery import write_figures
+    from gravalign.gallery import write_figures
     files = write_figures(args.out, hours=args.hours, N=args.N, exp=experiment_from_args(args),
                           progress=lambda s: print(s, file=sys.stderr, flush=True), extras=not args.no_extras)
     return {"files": files}
@@ -248,7 +248,7 @@ def _finite_or_null(o):
     """JSON-ready copy: arrays to lists, numpy scalars to Python, non-finite floats to None,
     -0.0 to 0.0."""
     if isinstance(o, np.ndarray):
-        from .precision import to_float
+        from gravalign.precision import to_float
         return _finite_or_null(to_float(o).tolist())
     if isinstance(o, (np.floating, float)):
         o = float(o)

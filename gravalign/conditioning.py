@@ -41,15 +41,15 @@ from dataclasses import dataclass
 import flint
 import numpy as np
 
-from .arb import arb_context, to_arb_mat
-from .budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost
-from .conditioning_arb import PrecisionLost, _curve_at, _normalise, gram_blocks
-from .conditioning_float64 import STACK_N_MAX, float64_condition, stacked_operator
-from .discretisation import discretise
-from .model import continuous_model
-from .params import Experiment
-from .precision import WORK_DIGITS_MAX, Precision, working_digits
-from .validation import RANGES, check_count, check_digits, check_experiment, check_range
+from gravalign.arb import arb_context, to_arb_mat
+from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost
+from gravalign.conditioning_arb import PrecisionLost, _curve_at, _normalise, gram_blocks
+from gravalign.conditioning_float64 import STACK_N_MAX, float64_condition, stacked_operator
+from gravalign.discretisation import discretise
+from gravalign.model import continuous_model
+from gravalign.params import Experiment
+from gravalign.precision import WORK_DIGITS_MAX, Precision, working_digits
+from gravalign.validation import RANGES, check_count, check_digits, check_experiment, check_range
 
 __all__ = ["ConditioningResult", "PrecisionLost", "N_MAX", "STACK_N_MAX", "estimate_cost", "condition_curve", "mu_enclosure", "float64_condition",
            "stacked_operator", "parse_N", "gram_blocks"]

@@ -13,7 +13,7 @@ import math
 import flint
 import numpy as np
 
-from .arb import arb_context, arb_mat_lg_radius, to_arb_mat
+from gravalign.arb import arb_context, arb_mat_lg_radius, to_arb_mat
 
 __all__ = ["gram_blocks", "PrecisionLost"]
 

@@ -13,10 +13,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .discretisation import discretise
-from .model import continuous_model
-from .params import Experiment
-from .validation import RANGES, check_count, check_experiment, check_range
+from gravalign.discretisation import discretise
+from gravalign.model import continuous_model
+from gravalign.params import Experiment
+from gravalign.validation import RANGES, check_count, check_experiment, check_range
 
 __all__ = ["LG_MU_FLOAT64_MAX", "STACK_N_MAX", "stacked_operator", "Float64Condition", "float64_condition"]
 

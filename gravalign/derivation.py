@@ -21,9 +21,9 @@ from functools import lru_cache
 import numpy as np
 import sympy as sp
 
-from .model import STATE_NAMES_3D
-from .params import Experiment
-from .simulation import GRAVITY_MODES, VARIANT_OF_GRAVITY
+from gravalign.model import STATE_NAMES_3D
+from gravalign.params import Experiment
+from gravalign.simulation import GRAVITY_MODES, VARIANT_OF_GRAVITY
 
 __all__ = ["derive", "derived_numeric", "symbols", "block_latex", "compare_with_variant"]
 
@@ -168,7 +168,7 @@ def compare_with_variant(exp: Experiment, variant: str, gravity: str | None = No
         ``{"F": [(state_row, state_col, library, derived), ...], "H": [...], "E": [...]}``
         listing every entry that differs by more than 1e-12 relative to the block scale.
     """
-    from .model import continuous_model
+    from gravalign.model import continuous_model
     gravity = gravity or {v: k for k, v in VARIANT_OF_GRAVITY.items()}.get(variant, "true-position")
     m = continuous_model(exp, variant=variant, dims=3)
     d = derived_numeric(exp, gravity)

@@ -22,10 +22,10 @@ from typing import Union
 import numpy as np
 import scipy.linalg
 
-from .arb import arb_context, arb_mat_mid, to_arb_mat
-from .model import ContinuousModel, continuous_model
-from .params import Experiment, check_positive
-from .precision import Precision
+from gravalign.arb import arb_context, arb_mat_mid, to_arb_mat
+from gravalign.model import ContinuousModel, continuous_model
+from gravalign.params import Experiment, check_positive
+from gravalign.precision import Precision
 
 __all__ = ["DiscreteModel", "ModelSchedule", "as_schedule", "discretise", "discrete_model", "expm", "noise_factor"]
 

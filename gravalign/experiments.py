@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .discretisation import discrete_model
-from .kalman import FilterRun, covariance_run, filter_data
-from .model import STATE_NAMES_3D
-from .params import Experiment, check_choice, check_positive
-from .prior import Prior
+from gravalign.discretisation import discrete_model
+from gravalign.kalman import FilterRun, covariance_run, filter_data
+from gravalign.model import STATE_NAMES_3D
+from gravalign.params import Experiment, check_choice, check_positive
+from gravalign.prior import Prior
 
 __all__ = ["KalmanResult", "run_experiment", "SchulerStudy", "schuler_study", "TRUTHS"]
 
@@ -113,7 +113,7 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
     -------
     KalmanResult
     """
-    from .montecarlo import simulate_linear
+    from gravalign.montecarlo import simulate_linear
     exp = Experiment.paper() if exp is None else exp
     if not isinstance(exp, Experiment):
         raise ValueError(f"exp must be a gravalign.Experiment, got {type(exp).__name__}")
@@ -122,7 +122,7 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
         raise ValueError(f"prior must be a gravalign.Prior (initial sigmas), got {type(prior).__name__}")
     hours = check_positive("hours", hours)
     truth = check_choice("truth", truth, TRUTHS)
-    from .simulation import GRAVITY_MODES
+    from gravalign.simulation import GRAVITY_MODES
     gravity = check_choice("gravity", gravity, GRAVITY_MODES)
     dm = discrete_model(exp)
     steps = int(round(hours * 3600 / exp.h))
@@ -135,7 +135,7 @@ def run_experiment(exp: Experiment | None = None, hours: float = 24.0, seed: int
         x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
         x, J = x[0], J[0]
     else:
-        from .simulation import markov_sensor_errors, simulate
+        from gravalign.simulation import markov_sensor_errors, simulate
         e3 = exp.replace(dims=3)
         x0 = np.sqrt(np.diag(prior.covariance(e3, STATE_NAMES_3D))) * np.random.default_rng(seed).standard_normal(18)
         sens = markov_sensor_errors(e3, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
@@ -207,8 +207,8 @@ def schuler_study(exp: Experiment, g_east: float = 1e-4, hours: float = 6.0) -> 
     """
     import scipy.linalg
 
-    from .model import continuous_model, state_index
-    from .simulation import simulate
+    from gravalign.model import continuous_model, state_index
+    from gravalign.simulation import simulate
     t = np.linspace(0, hours * 3600, 361)
     horizontal = {}
     for var, dims, lab in (("derived", 3, "eq. (5): G = const, no Schuler loop"),

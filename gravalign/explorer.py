@@ -59,9 +59,9 @@ import json
 import os
 from concurrent.futures import Executor
 
-from .explorer_parts import (SWITCH_JS, Control, _control_layout, _plain, _shared_attributes,  # noqa: F401
+from gravalign.explorer_parts import (SWITCH_JS, Control, _control_layout, _plain, _shared_attributes,  # noqa: F401
                              f32, log_indices)
-from .gridmap import grid_map, one_blas_thread, workers  # noqa: F401  (re-exported)
+from gravalign.gridmap import grid_map, one_blas_thread, workers  # noqa: F401  (re-exported)
 
 __all__ = ["Control", "Explorer", "make_explorer", "f32", "log_indices", "workers", "one_blas_thread", "SWITCH_JS"]
 

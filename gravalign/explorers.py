@@ -19,11 +19,11 @@ import numpy as np
 
 import gravalign as ga
 
-from . import explorers_kalman as _kalman
-from .explorer import Control, make_explorer, f32
-from .explorers_kalman import (GRADES, GROUPS, LATITUDES, _COLOURS, _span, errors_explorer,  # noqa: F401
+from gravalign import explorers_kalman as _kalman
+from gravalign.explorer import Control, make_explorer, f32
+from gravalign.explorers_kalman import (GRADES, GROUPS, LATITUDES, _COLOURS, _span, errors_explorer,  # noqa: F401
                                kalman_point, sigma_explorer)
-from .explorers_design import design_explorer  # noqa: F401  (the real-INS chapter's design plot)
+from gravalign.explorers_design import design_explorer  # noqa: F401  (the real-INS chapter's design plot)
 
 _KALMAN = _kalman._KALMAN     # the Kalman runs of this process (tests clear it)
 
@@ -38,7 +38,7 @@ OBS_LATITUDES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 85.0, 89.0, 90.0)
 
 # ------------------------------------------------------------------ Fig. 1
 def _fig1_point(latitude, h, variant, Ns=FIG1_N):
-    from .conditioning import condition_curve
+    from gravalign.conditioning import condition_curve
     r = condition_curve(ga.Experiment.paper(latitude=latitude, variant=variant), N=Ns, h=h, dps=50)
     return {"N": list(r.N), "original": list(r.original), "normalised": list(r.normalised)}
 
@@ -98,7 +98,7 @@ def fig1_explorer(latitudes=LATITUDES, steps=(20.0, 50.0, 100.0, 200.0), variant
 # ------------------------------------------------------------------ observability
 def _obs_at(variant, dims, latitude, k=3):
     """Rank, n and the k smallest column-normalised singular values at one latitude (50 digits)."""
-    from .observability import observability
+    from gravalign.observability import observability
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = observability(ga.Experiment.paper(latitude=float(latitude), variant=variant, dims=dims), dps=50, warn=False)
@@ -107,7 +107,7 @@ def _obs_at(variant, dims, latitude, k=3):
 
 def _obs_grid(variants, dims, latitudes, executor=None) -> dict:
     """{(variant, dims): data} over the latitudes; one job per latitude (the jobs balance on 2 cores)."""
-    from .gridmap import grid_map
+    from gravalign.gridmap import grid_map
     pts = [dict(variant=v, dims=d, latitude=float(a)) for v in variants for d in dims for a in latitudes]
     res = dict(zip([(p["variant"], p["dims"], p["latitude"]) for p in pts], grid_map(_obs_at, pts, executor)))
     out = {}

@@ -9,7 +9,7 @@ build time (:mod:`gravalign.explorer`).
 """
 from __future__ import annotations
 
-from .explorer import Control, f32, make_explorer
+from gravalign.explorer import Control, f32, make_explorer
 
 __all__ = ["DESIGN_SIGMAS", "DESIGN_SCHEDULES", "DESIGN_BIASES", "design_point", "design_explorer"]
 
@@ -25,8 +25,8 @@ _HOURS = 24.0
 
 def _g_sigma(exp, rotation, aids):
     """(horizontal, vertical) sigma(g) at 24 h, m/s^2, of the realisable model."""
-    from .realins import AidConfig
-    from .realins_design import g_sigma_hv
+    from gravalign.realins import AidConfig
+    from gravalign.realins_design import g_sigma_hv
     return g_sigma_hv(exp, "derived-gradient", AidConfig("", rotation, tuple(aids)), _HOURS)
 
 
@@ -48,7 +48,7 @@ def design_point(latitude: float, schedule: str, bias: float) -> dict:
         ``"x"`` the attitude sigmas (arcsec), ``"h"``, ``"v"`` sigma(g_h), sigma(g_v) for each
         (mGal), ``"gnss"`` the GNSS-only (h, v) (mGal), ``"sig_f"`` (mGal).
     """
-    from .params import Experiment
+    from gravalign.params import Experiment
     exp = Experiment.paper(latitude=latitude)
     rot = DESIGN_SCHEDULES[schedule]
     b = f":bias={bias:g}arcsec" if bias else ""

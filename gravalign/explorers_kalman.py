@@ -14,7 +14,7 @@ import numpy as np
 
 import gravalign as ga
 
-from .explorer import Control, make_explorer, f32, log_indices
+from gravalign.explorer import Control, make_explorer, f32, log_indices
 
 __all__ = ["LATITUDES", "GRADES", "GROUPS", "kalman_point", "errors_explorer", "sigma_explorer"]
 
@@ -80,7 +80,7 @@ _KALMAN: dict = {}
 
 def _kalman_grid(latitudes, grades, variants, executor=None):
     """kalman_point for every (latitude, grade, variant), computed once per process."""
-    from .gridmap import grid_map
+    from gravalign.gridmap import grid_map
     keys = [(float(a), g, v) for a in latitudes for g in grades for v in variants]
     todo = [k for k in keys if k not in _KALMAN]
     if todo:

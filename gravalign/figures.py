@@ -10,12 +10,12 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .figures_study import (conditioning_over_plot, convergence_plot, error_budget_plot,  # noqa: F401
+from gravalign.figures_study import (conditioning_over_plot, convergence_plot, error_budget_plot,  # noqa: F401
                             latitude_sweep_plot, nees_nis_plot, schuler_comparison, second_order_plot,
                             singular_value_vs_latitude)
-from .params import Experiment
-from .plotstyle import PALETTE, style
-from .precision import to_float
+from gravalign.params import Experiment
+from gravalign.plotstyle import PALETTE, style
+from gravalign.precision import to_float
 
 __all__ = ["PALETTE", "style", "model_structure", "caption", "fig1", "fig_errors", "fig_sigmas", "FIGURE_NUMBERS",
            "singular_value_vs_latitude", "convergence_plot", "schuler_comparison", "latitude_sweep_plot",
@@ -63,7 +63,7 @@ def model_structure(exp: Experiment):
     matplotlib.figure.Figure
         Two panels, lg ``|F|`` and lg ``|H|``.
     """
-    from .model import continuous_model
+    from gravalign.model import continuous_model
     m = continuous_model(exp)
     with style():
         fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), gridspec_kw={"width_ratios": [18, 7]})

@@ -8,7 +8,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .plotstyle import PALETTE, style
+from gravalign.plotstyle import PALETTE, style
 
 __all__ = ["singular_value_vs_latitude", "convergence_plot", "schuler_comparison", "latitude_sweep_plot",
            "nees_nis_plot", "second_order_plot", "error_budget_plot", "conditioning_over_plot"]

@@ -15,8 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .params import Experiment
-from .precision import FLOAT64, Precision
+from gravalign.params import Experiment
+from gravalign.precision import FLOAT64, Precision
 
 __all__ = [
     "STATE_NAMES_3D", "MEAS_NAMES_3D", "NOISE_NAMES_3D", "DELETED_2D_STATES", "DELETED_2D_MEAS",

@@ -11,9 +11,9 @@ import tempfile
 
 import numpy as np
 
-from .budget import check_budget
-from .params import Experiment
-from .validation import check_count, check_positive
+from gravalign.budget import check_budget
+from gravalign.params import Experiment
+from gravalign.validation import check_count, check_positive
 
 __all__ = ["FIGURE_NAMES", "write_figures", "check_output_dir"]
 
@@ -97,9 +97,9 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    from . import figures as fg
-    from .conditioning import condition_curve, float64_condition
-    from .experiments import run_experiment, schuler_study
+    from gravalign import figures as fg
+    from gravalign.conditioning import condition_curve, float64_condition
+    from gravalign.experiments import run_experiment, schuler_study
     outdir = check_output_dir(out)
     hours = check_positive("hours", hours)
     N = check_count("N", N, minimum=2, maximum=100_000)
@@ -111,7 +111,7 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     steps = int(round(hours * 3600 / exp.h))
     if steps < 1:
         raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
-    from .budget import estimate_cost, estimate_run
+    from gravalign.budget import estimate_cost, estimate_run
     n = 18 if exp.dims == 3 else 14
     t_k, b_k = estimate_run(n, 6, steps, "sqrt", True)
     # the run keeps P and the gains, its one realisation and filter store ~4 (K+1, n) arrays more
@@ -130,9 +130,9 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
         figs.append((f"fig{a}_errors_{grp}", fg.fig_errors(r.t, r.err, r.sigma, r.state_names, grp, exp)))
         figs.append((f"fig{b}_sigma_{grp}", fg.fig_sigmas(r.t, r.sigma, r.state_names, grp, exp)))
     if extras:
-        from .observability import smallest_singular_values
-        from .simulation import VARIANT_OF_GRAVITY
-        from .verification import convergence_study
+        from gravalign.observability import smallest_singular_values
+        from gravalign.simulation import VARIANT_OF_GRAVITY
+        from gravalign.verification import convergence_study
         progress("extra figures: observability near the pole, linearisation check, Schuler loop ...")
         lats = np.array([0, 30, 60, 75, 85, 88, 89, 89.9, 89.99, 90])
         figs.append(("extra_observability_vs_latitude",

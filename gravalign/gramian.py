@@ -22,12 +22,12 @@ import flint
 import mpmath
 import numpy as np
 
-from .arb import arb_context, arb_to_mpf, to_arb_mat
-from .discretisation import expm
-from .model import continuous_model
-from .observability import krylov_operator
-from .params import Experiment, check_count, check_digits
-from .precision import Precision, working_digits
+from gravalign.arb import arb_context, arb_to_mpf, to_arb_mat
+from gravalign.discretisation import expm
+from gravalign.model import continuous_model
+from gravalign.observability import krylov_operator
+from gravalign.params import Experiment, check_count, check_digits
+from gravalign.precision import Precision, working_digits
 
 __all__ = ["GramianResult", "gramian_observability", "exact_aided_rank"]
 
@@ -111,8 +111,8 @@ def gramian_observability(exp: Experiment, rotation=None, aids=(), variant=None,
     -------
     GramianResult
     """
-    from .aids import check_aids
-    from .rotation import parse_rotation
+    from gravalign.aids import check_aids
+    from gravalign.rotation import parse_rotation
     dps = check_digits("dps", dps, minimum=30)
     periods = check_count("periods", periods, minimum=1)
     rot = parse_rotation(rotation)
@@ -196,8 +196,8 @@ def exact_aided_rank(exp: Experiment, aids=(), variant=None):
     """
     import sympy as sp
 
-    from .observability import ExactRank
-    from .precision import ExactPrecision
+    from gravalign.observability import ExactRank
+    from gravalign.precision import ExactPrecision
     m = continuous_model(exp, ExactPrecision(), variant=variant, aids=aids)
     F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
     blocks, B = [], H

@@ -45,12 +45,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .budget import check_budget, estimate_run
-from .discretisation import AnyModel, as_schedule
-from .kalman_linalg import (S_RCOND_MIN, FilterBreakdown, _check_P0, _health, _qr_r, _singular_S_message,
+from gravalign.budget import check_budget, estimate_run
+from gravalign.discretisation import AnyModel, as_schedule
+from gravalign.kalman_linalg import (S_RCOND_MIN, FilterBreakdown, _check_P0, _health, _qr_r, _singular_S_message,
                             _sqrt_gain, float_segments, innovation_rcond, psd_factor)
-from .smoother import rts_smoother
-from .validation import check_choice, check_count
+from gravalign.smoother import rts_smoother
+from gravalign.validation import check_choice, check_count
 
 __all__ = ["FORMS", "FilterBreakdown", "FilterRun", "covariance_run", "estimate_run", "innovation_rcond",
            "S_RCOND_MIN", "filter_data", "rts_smoother",
@@ -155,7 +155,7 @@ def covariance_run(model: AnyModel, P0, steps: int, form: str = "sqrt", keep: bo
     if not isinstance(form, str):
         raise ValueError(f"form must be one of {FORMS} (or mpNN), got {form!r}")
     if form.startswith("mp"):
-        from .kalman_arb import arb_run, parse_mp_form
+        from gravalign.kalman_arb import arb_run, parse_mp_form
         parse_mp_form(form)
         check_budget(f"steps = {steps} with form {form!r}", *estimate_run(n, sch.models[0].H.shape[0], steps,
                                                                            form, False), "ask for fewer steps")

@@ -14,8 +14,8 @@ import re
 import flint
 import numpy as np
 
-from .arb import arb_context, arb_to_mpf, to_arb_mat
-from .validation import check_digits
+from gravalign.arb import arb_context, arb_to_mpf, to_arb_mat
+from gravalign.validation import check_digits
 
 __all__ = ["arb_run", "parse_mp_form"]
 
@@ -95,8 +95,8 @@ def arb_run(schedule, P0, steps: int, form: str = "mp50", progress=None, on_fail
         (reciprocal condition below 10^-(digits/2)): the gain would keep fewer than half its
         digits, as in the deterministic model, whose exact S is singular at cycle 4.
     """
-    from .kalman import FilterRun
-    from .kalman_linalg import FilterBreakdown
+    from gravalign.kalman import FilterRun
+    from gravalign.kalman_linalg import FilterBreakdown
     digits = parse_mp_form(form)
     sch = schedule.at_precision(digits)
     n = sch.n

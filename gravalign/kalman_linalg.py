@@ -15,8 +15,8 @@ import numpy as np
 from scipy.linalg import solve_triangular
 from scipy.linalg.lapack import dgeqrf
 
-from .discretisation import AnyModel, as_schedule
-from .precision import to_float
+from gravalign.discretisation import AnyModel, as_schedule
+from gravalign.precision import to_float
 
 __all__ = ["FilterBreakdown", "FloatSegment", "psd_factor", "float_segments", "innovation_rcond", "S_RCOND_MIN"]
 

@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .frames import (DELETED_2D_MEAS, DELETED_2D_NOISE, DELETED_2D_STATES, MEAS_NAMES_3D, NOISE_NAMES_3D,
+from gravalign.frames import (DELETED_2D_MEAS, DELETED_2D_NOISE, DELETED_2D_STATES, MEAS_NAMES_3D, NOISE_NAMES_3D,
                      STATE_NAMES_3D, check_orientation, fixed_base_vectors, skew, state_index, state_names)
-from .params import Experiment
-from .precision import Precision
-from .variants import Variant, get_variant
+from gravalign.params import Experiment
+from gravalign.precision import Precision
+from gravalign.variants import Variant, get_variant
 
 __all__ = [
     "STATE_NAMES_3D", "MEAS_NAMES_3D", "DELETED_2D_STATES", "DELETED_2D_MEAS",
@@ -129,7 +129,7 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
     -------
     ContinuousModel
     """
-    from .aids import check_aids
+    from gravalign.aids import check_aids
     prec = precision if isinstance(precision, Precision) else Precision(precision)
     var = get_variant(variant if variant is not None else exp.variant)
     dims = exp.dims if dims is None else dims
@@ -152,7 +152,7 @@ def _with_aids(m: ContinuousModel, aids, prec: Precision, opts) -> ContinuousMod
     from dataclasses import replace as dc_replace
     if not aids:
         return dc_replace(m, options=opts)
-    from .aids import aid_rows
+    from gravalign.aids import aid_rows
     names, meas, Ha, sig = aid_rows(aids, prec, m.state_names.index("beta1"), m.n)
     n, nb, l, k = m.n, len(names), m.H.shape[0], len(meas)
     F, Gw = prec.zeros(n + nb, n + nb), prec.zeros(n + nb, m.Gw.shape[1])

@@ -11,11 +11,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .discretisation import AnyModel
-from .budget import check_budget
-from .kalman import FilterRun, covariance_run
-from .kalman_linalg import _check_P0, float_segments, psd_factor
-from .validation import check_choice, check_count, check_seed
+from gravalign.discretisation import AnyModel
+from gravalign.budget import check_budget
+from gravalign.kalman import FilterRun, covariance_run
+from gravalign.kalman_linalg import _check_P0, float_segments, psd_factor
+from gravalign.validation import check_choice, check_count, check_seed
 
 __all__ = ["MonteCarloResult", "monte_carlo", "simulate_linear"]
 

@@ -12,10 +12,10 @@ from __future__ import annotations
 
 import mpmath
 
-from .discretisation import discretise
-from .model import continuous_model
-from .precision import to_mp_matrix
-from .prior import Prior
+from gravalign.discretisation import discretise
+from gravalign.model import continuous_model
+from gravalign.precision import to_mp_matrix
+from gravalign.prior import Prior
 
 __all__ = ["direct_svd_lg_mu", "mpmath_joseph_filter"]
 

@@ -31,11 +31,11 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
-from .model import continuous_model
-from .observability_exact import ExactRank, exact_rank, latitude_minor
-from .params import Experiment
-from .precision import Precision, working_digits
-from .validation import check_count, check_digits, check_experiment, check_range
+from gravalign.model import continuous_model
+from gravalign.observability_exact import ExactRank, exact_rank, latitude_minor
+from gravalign.params import Experiment
+from gravalign.precision import Precision, working_digits
+from gravalign.validation import check_count, check_digits, check_experiment, check_range
 
 __all__ = ["ObservabilityResult", "ExactRank", "observability", "tau_range", "exact_rank", "latitude_minor", "krylov_operator", "PoleWarning",
            "smallest_singular_values"]

@@ -10,8 +10,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from .model import continuous_model
-from .params import Experiment
+from gravalign.model import continuous_model
+from gravalign.params import Experiment
 
 __all__ = ["ExactRank", "exact_rank", "latitude_minor"]
 
@@ -67,7 +67,7 @@ def _exact_krylov(exp: Experiment, t=None):
     """
     import sympy as sp
 
-    from .precision import ExactPrecision
+    from gravalign.precision import ExactPrecision
     m = continuous_model(exp, ExactPrecision(t))
     F, H = sp.Matrix(m.F.tolist()), sp.Matrix(m.H.tolist())
     blocks, B = [], H
@@ -150,6 +150,6 @@ def latitude_minor(exp: Experiment) -> dict:
         for root in sp.Poly(f, t).real_roots():
             if -1 <= root <= 1:
                 zeros.add(round(2 * math.degrees(math.atan(float(root))), 9))
-    from .model import state_names
+    from gravalign.model import state_names
     return {"rank": int(r), "rows": rows, "cols": [state_names(exp.dims)[j] for j in cols],
             "factors": factors, "trig": trig, "zeros_deg": sorted(zeros)}

@@ -21,7 +21,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .validation import (DPS_MAX, MEMORY_LIMIT_BYTES, RANGES, TIME_LIMIT_SECONDS,  # noqa: F401 (re-exported)
+from gravalign.validation import (DPS_MAX, MEMORY_LIMIT_BYTES, RANGES, TIME_LIMIT_SECONDS,  # noqa: F401 (re-exported)
                          _as_float, check_budget, check_choice, check_count, check_digits, check_experiment,
                          check_finite, check_nonnegative, check_positive, check_range, check_seed)
 
@@ -241,7 +241,7 @@ class Experiment:
     dims: int = 3
 
     def __post_init__(self) -> None:
-        from .variants import get_variant  # late import: variants imports nothing from here
+        from gravalign.variants import get_variant  # late import: variants imports nothing from here
 
         object.__setattr__(self, "h", check_range("h", self.h, *RANGES["h"]))
         if not isinstance(self.variant, str):

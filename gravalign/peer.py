@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .params import Experiment
+from gravalign.params import Experiment
 
 __all__ = ["PEER_CASES", "PeerComparison", "inu_comparison", "matched_experiment"]
 
@@ -158,7 +158,7 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     import r3f
     from scipy.spatial.transform import Rotation
 
-    from .model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
+    from gravalign.model import STATE_NAMES_3D, continuous_model, fixed_base_vectors, skew
     lat = np.radians(latitude)
     K = int(round(hours * 3600 / dt)) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))

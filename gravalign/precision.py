@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
-from .validation import check_digits
+from gravalign.validation import check_digits
 
 __all__ = ["Precision", "ExactPrecision", "FLOAT64", "to_float", "to_mp_matrix", "from_mp_matrix",
            "pythagorean_latitude", "working_digits", "WORK_DIGITS_MAX"]

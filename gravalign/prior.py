@@ -5,8 +5,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import Experiment
-from .validation import check_finite, check_range
+from gravalign.params import Experiment
+from gravalign.validation import check_finite, check_range
 
 __all__ = ["Prior", "PRIOR_RANGES"]
 

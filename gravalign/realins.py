@@ -20,11 +20,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .aids import aided_prior
-from .kalman import covariance_run
-from .params import Experiment, check_positive
-from .realins_truth import Realisability, aided_truth, realisability
-from .rotation import model_schedule
+from gravalign.aids import aided_prior
+from gravalign.kalman import covariance_run
+from gravalign.params import Experiment, check_positive
+from gravalign.realins_truth import Realisability, aided_truth, realisability
+from gravalign.rotation import model_schedule
 
 __all__ = ["AidConfig", "CONFIGS", "MODELS", "TRUTH_CASES", "TableRow", "AidTable", "run_config", "aid_table",
            "Realisability", "realisability", "aided_truth", "MGAL"]
@@ -247,7 +247,7 @@ def _cell(args):
     run = run_config(exp, var, cfg, max(hours), prior)[2]
     rk = None
     if dps is not None:
-        from .gramian import gramian_observability
+        from gravalign.gramian import gramian_observability
         rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
     return lab, var, cfg, run.at_hours(hours), run.state_names, rk
 

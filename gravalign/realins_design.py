@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .aids import ARCSEC
-from .params import Experiment
-from .realins import CONFIGS, AidConfig, AidTable, run_config
-from .rotation import parse_rotation
+from gravalign.aids import ARCSEC
+from gravalign.params import Experiment
+from gravalign.realins import CONFIGS, AidConfig, AidTable, run_config
+from gravalign.rotation import parse_rotation
 
 __all__ = ["DesignSweep", "g_sigma_hv", "design_sweep", "dwell_sweep", "design_grid", "PairStudy", "pair_study",
            "PlainAnswers", "plain_answers"]

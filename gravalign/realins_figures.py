@@ -5,8 +5,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .figures import PALETTE, style
-from .realins import MGAL
+from gravalign.figures import PALETTE, style
+from gravalign.realins import MGAL
 
 __all__ = ["null_space_map", "table_bars", "pair_plot", "design_plot", "peer_plot"]
 

@@ -16,13 +16,13 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .aids import check_aids
-from .kalman import filter_data
-from .params import Experiment
-from .rotation import parse_rotation
+from gravalign.aids import check_aids
+from gravalign.kalman import filter_data
+from gravalign.params import Experiment
+from gravalign.rotation import parse_rotation
 
 if TYPE_CHECKING:
-    from .realins import AidConfig
+    from gravalign.realins import AidConfig
 
 __all__ = ["Realisability", "realisability", "aided_truth"]
 
@@ -94,9 +94,9 @@ def realisability(exp: Experiment | None = None, tau: float = 300.0,
     """
     import scipy.linalg
 
-    from .model import continuous_model
-    from .simulation import GRAVITY_MODES, REALISABLE
-    from .verification import REFERENCE_ERRORS, _x0, flow_jacobian
+    from gravalign.model import continuous_model
+    from gravalign.simulation import GRAVITY_MODES, REALISABLE
+    from gravalign.verification import REFERENCE_ERRORS, _x0, flow_jacobian
     exp = exp or Experiment.paper()
     scale = np.abs(_x0(REFERENCE_ERRORS))
     err = np.empty((len(GRAVITY_MODES), len(variants)))
@@ -143,10 +143,10 @@ def aided_truth(exp: Experiment, variant: str, gravity: str, config: AidConfig, 
     KalmanResult
         Truth, estimates, errors and sigmas, (K+1, n), SI.
     """
-    from .experiments import KalmanResult
-    from .prior import Prior
-    from .realins import run_config
-    from .simulation import markov_sensor_errors, simulate
+    from gravalign.experiments import KalmanResult
+    from gravalign.prior import Prior
+    from gravalign.realins import run_config
+    from gravalign.simulation import markov_sensor_errors, simulate
     prior = prior or Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)
     m, P0, run = run_config(exp, variant, config, hours, prior, keep=True)
     rng = np.random.default_rng(seed)

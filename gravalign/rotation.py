@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import check_choice, check_positive, check_range
+from gravalign.params import check_choice, check_positive, check_range
 
 __all__ = ["ROTATION_KINDS", "ROTATION_GRAMMAR", "RotationSchedule", "parse_rotation", "orientations",
            "model_schedule"]
@@ -193,7 +193,7 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     DiscreteModel or ModelSchedule
         One discretisation per orientation, each applied for ``dwell / h`` steps.
     """
-    from .discretisation import ModelSchedule, discrete_model
+    from gravalign.discretisation import ModelSchedule, discrete_model
     rot = parse_rotation(rotation)
     if rot.kind == "none":
         return discrete_model(exp, precision, aids=aids, **options)

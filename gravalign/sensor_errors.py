@@ -15,7 +15,7 @@ from typing import Callable
 
 import numpy as np
 
-from .params import Experiment
+from gravalign.params import Experiment
 
 __all__ = ["SensorErrors", "markov_sensor_errors", "linear_state"]
 

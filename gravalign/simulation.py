@@ -59,9 +59,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .frames import fixed_base_vectors, skew
-from .params import Experiment, check_finite, check_positive
-from .sensor_errors import SensorErrors, _vec3, linear_state, markov_sensor_errors
+from gravalign.frames import fixed_base_vectors, skew
+from gravalign.params import Experiment, check_finite, check_positive
+from gravalign.sensor_errors import SensorErrors, _vec3, linear_state, markov_sensor_errors
 
 __all__ = ["SensorErrors", "SimulationResult", "simulate", "GRAVITY_MODES", "VARIANT_OF_GRAVITY",
            "linear_state", "markov_sensor_errors", "REALISABLE"]
@@ -184,7 +184,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     dt = h / nsub
     dq0, dp0, beta0, g = (_vec3(n, a) for n, a in (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g)))
     sensors = sensors or SensorErrors.decaying(exp, v0, f0)
-    from .aids import check_aids
+    from gravalign.aids import check_aids
     aids = check_aids(aids)
     aid_bias = dict(aid_bias or {})
     if orientation is None:
@@ -275,6 +275,6 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         if na:
             J[:, 6:] += rng.standard_normal((K + 1, na)) * np.array(
                 [a.sigma for a in aids for _ in a.components])
-    from .frames import STATE_NAMES_3D
+    from gravalign.frames import STATE_NAMES_3D
     return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity,
                             info={"dt": dt, "form": form, "integrator": "RK4, fixed step"})

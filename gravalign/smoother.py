@@ -10,11 +10,11 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .discretisation import AnyModel
-from .kalman_linalg import float_segments
+from gravalign.discretisation import AnyModel
+from gravalign.kalman_linalg import float_segments
 
 if TYPE_CHECKING:
-    from .kalman import FilterRun
+    from gravalign.kalman import FilterRun
 
 __all__ = ["rts_smoother"]
 
@@ -34,7 +34,7 @@ def rts_smoother(model: AnyModel, run: FilterRun) -> np.ndarray:
     (K+1, n) array
         Smoothed standard deviations, SI.
     """
-    from .kalman import FilterRun     # late import: kalman imports this module
+    from gravalign.kalman import FilterRun     # late import: kalman imports this module
 
     if not isinstance(run, FilterRun):
         raise ValueError(f"run must be a FilterRun (covariance_run(..., keep=True)), got {type(run).__name__}")

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .params import SENSOR_GRADES, Experiment, check_positive
+from gravalign.params import SENSOR_GRADES, Experiment, check_positive
 
 __all__ = ["SweepPoint", "sigma_at_horizon", "sweep", "latitude_sweep", "grade_sweep"]
 
@@ -59,9 +59,9 @@ def sigma_at_horizon(exp: Experiment, hours: float = 24.0, prior=None, form: str
     SweepPoint
         sigma of every state at T, SI.
     """
-    from .discretisation import discrete_model
-    from .kalman import covariance_run
-    from .prior import Prior
+    from gravalign.discretisation import discrete_model
+    from gravalign.kalman import covariance_run
+    from gravalign.prior import Prior
     hours = check_positive("hours", hours)
     prior = prior or Prior()
     dm = discrete_model(exp)

@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from .budget import MEMORY_LIMIT_BYTES, TIME_LIMIT_SECONDS, check_budget  # noqa: F401 (re-exported)
+from gravalign.budget import MEMORY_LIMIT_BYTES, TIME_LIMIT_SECONDS, check_budget  # noqa: F401 (re-exported)
 
 if TYPE_CHECKING:
-    from .params import Experiment
+    from gravalign.params import Experiment
 
 __all__ = [
     "check_finite", "check_positive", "check_nonnegative", "check_range", "check_digits", "check_count",
@@ -250,7 +250,7 @@ def check_experiment(exp, name: str = "exp") -> "Experiment":
     -------
     Experiment
     """
-    from .params import Experiment     # late import: params imports this module
+    from gravalign.params import Experiment     # late import: params imports this module
 
     if not isinstance(exp, Experiment):
         raise ValueError(f"{name} must be an Experiment (e.g. Experiment.paper()), got {type(exp).__name__}")

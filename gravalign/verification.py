@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
-from .model import continuous_model
-from .params import Experiment
-from .simulation import linear_state, simulate
+from gravalign.model import continuous_model
+from gravalign.params import Experiment
+from gravalign.simulation import linear_state, simulate
 
 __all__ = ["REFERENCE_ERRORS", "ConvergenceStudy", "convergence_study", "flow_jacobian"]
 

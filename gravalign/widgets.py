@@ -21,7 +21,7 @@ import os
 
 import numpy as np
 
-from .params import SENSOR_GRADES, Experiment
+from gravalign.params import SENSOR_GRADES, Experiment
 
 __all__ = ["LiveExplorer", "sigma_explorer", "conditioning_explorer", "grade_options", "sigma_figure",
            "conditioning_figure", "CONDITIONING_N"]
@@ -68,7 +68,7 @@ class LiveExplorer:
     def __init__(self, draw, controls: dict):
         import ipywidgets as W
 
-        from .gridmap import one_blas_thread
+        from gravalign.gridmap import one_blas_thread
         one_blas_thread()
         self.draw, self.controls, self.figure = draw, dict(controls), None
         self.output = W.Output()
@@ -235,8 +235,8 @@ def conditioning_figure(latitude=45.0, h=100.0, variant="paper"):
     """
     import matplotlib.pyplot as plt
 
-    from .conditioning import float64_condition
-    from .figures import style
+    from gravalign.conditioning import float64_condition
+    from gravalign.figures import style
     exp = Experiment.paper(latitude=latitude, variant=variant)
     a = float64_condition(exp, CONDITIONING_N, h=h)
     b = float64_condition(exp, CONDITIONING_N, h=h, normalised=True)

@@ -13,7 +13,7 @@ _MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning
 
 def check(exercise_id, answer, strict=None):
     """Check an answer to one of the book's exercises (:func:`gravalign.lessons.exercises.check`)."""
-    from .exercises import check as _check
+    from gravalign.lessons.exercises import check as _check
     return _check(exercise_id, answer, strict=strict)
 
 

@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import math
 
-from ..conditioning import condition_curve
-from .table import Table
+from gravalign.conditioning import condition_curve
+from gravalign.lessons.table import Table
 
 __all__ = ["curve_table", "float64_table", "digits_agreement", "curves_over"]
 

@@ -4,9 +4,9 @@ from __future__ import annotations
 import numpy as np
 import scipy.linalg
 
-from ..model import continuous_model
-from ..params import Experiment
-from .table import Table
+from gravalign.model import continuous_model
+from gravalign.params import Experiment
+from gravalign.lessons.table import Table
 
 __all__ = ["PRINTED_BLOCKS", "block_table", "difference_table", "flow_map_table", "oscillations"]
 
@@ -31,7 +31,7 @@ def block_table(gravity: str = "true-position") -> Table:
     Table
         Equation / state, derived block (LaTeX), printed block.
     """
-    from ..derivation import block_latex
+    from gravalign.derivation import block_latex
     rows = []
     for key, tex in block_latex(gravity).items():
         if key[1] in ("v", "f") and key[2] in ("v", "f"):
@@ -57,7 +57,7 @@ def difference_table(exp: Experiment, variants=("derived", "derived-gradient", "
     Table
         One row per variant.
     """
-    from ..derivation import compare_with_variant
+    from gravalign.derivation import compare_with_variant
     rows = []
     for var in variants:
         d = compare_with_variant(exp, var)
@@ -81,8 +81,8 @@ def flow_map_table(exp: Experiment, tau: float = 200.0) -> Table:
     Table
         Column-relative errors per gravity mechanisation.
     """
-    from ..simulation import VARIANT_OF_GRAVITY
-    from ..verification import flow_jacobian
+    from gravalign.simulation import VARIANT_OF_GRAVITY
+    from gravalign.verification import flow_jacobian
     rows = []
     for grav, var in VARIANT_OF_GRAVITY.items():
         A, Hn = flow_jacobian(exp, tau, gravity=grav)

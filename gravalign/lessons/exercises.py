@@ -143,16 +143,16 @@ class Verdict:
 # stays light)
 
 def _solve_model_rank_R(latitude: float, dims: int) -> int:
-    from ..model import continuous_model
-    from ..params import Experiment
+    from gravalign.model import continuous_model
+    from gravalign.params import Experiment
     m = continuous_model(Experiment.paper(latitude=latitude, dims=dims))
     return int(np.linalg.matrix_rank(np.asarray(m.R, dtype=float)))
 
 
 def _solve_model_phi_entry(h: float, row: str, column: str) -> float:
-    from ..discretisation import discretise
-    from ..model import continuous_model
-    from ..params import Experiment
+    from gravalign.discretisation import discretise
+    from gravalign.model import continuous_model
+    from gravalign.params import Experiment
     m = continuous_model(Experiment.paper())
     d = discretise(m, h)
     names = list(m.state_names)
@@ -160,59 +160,59 @@ def _solve_model_phi_entry(h: float, row: str, column: str) -> float:
 
 
 def _solve_derivation_term(residual: str, state: str):
-    from ..derivation import derive
-    from ..model import STATE_NAMES_3D
+    from gravalign.derivation import derive
+    from gravalign.model import STATE_NAMES_3D
     H = derive("true-position")["H"]
     rows = ("Jq1", "Jq2", "Jq3", "Jp1", "Jp2", "Jp3")
     return H[rows.index(residual), list(STATE_NAMES_3D).index(state)]
 
 
 def _solve_derivation_sign_errors(latitude: float, variant: str) -> int:
-    from ..derivation import compare_with_variant
-    from ..params import Experiment
+    from gravalign.derivation import compare_with_variant
+    from gravalign.params import Experiment
     return len(compare_with_variant(Experiment.paper(latitude=latitude), variant)["H"])
 
 
 def _solve_observability_rank(latitude: float, variant: str, dims: int) -> int:
-    from ..observability import observability
-    from ..params import Experiment
+    from gravalign.observability import observability
+    from gravalign.params import Experiment
     return int(observability(Experiment.paper(latitude=latitude, variant=variant, dims=dims), warn=False).rank)
 
 
 def _solve_observability_lost(latitude: float, variant: str, dims: int) -> str:
-    from ..observability import observability
-    from ..params import Experiment
+    from gravalign.observability import observability
+    from gravalign.params import Experiment
     r = observability(Experiment.paper(latitude=latitude, variant=variant, dims=dims), warn=False)
     lost = sorted(k for k, ok in r.g_estimable.items() if not ok)
     return ",".join(lost) if lost else "none"
 
 
 def _solve_lg_mu(N: int, h: float, dps: int, normalised: bool, latitude: float) -> float:
-    from ..conditioning import condition_curve
-    from ..params import Experiment
+    from gravalign.conditioning import condition_curve
+    from gravalign.params import Experiment
     res = condition_curve(Experiment.paper(latitude=latitude), N=[N], h=h, dps=dps)
     return float((res.normalised if normalised else res.original)[0])
 
 
 def _solve_g_sigma_mgal(component: int, hours: float, sig_f: float, sig_v: float) -> float:
-    from ..params import Experiment
-    from .kalman import g_sigma
+    from gravalign.params import Experiment
+    from gravalign.lessons.kalman import g_sigma
     exp = Experiment.paper(sig_f=sig_f, sig_v=sig_v)
     steps = int(round(hours * 3600 / exp.h))
     return float(g_sigma(exp, steps=steps)[component - 1]) / MGAL
 
 
 def _solve_realins_gnss_only(variant: str, hours: float) -> float:
-    from ..params import Experiment
-    from ..realins import AidConfig
-    from ..realins_design import g_sigma_hv
+    from gravalign.params import Experiment
+    from gravalign.realins import AidConfig
+    from gravalign.realins_design import g_sigma_hv
     return float(g_sigma_hv(Experiment.paper(), variant, AidConfig("GNSS only"), hours)[0]) / MGAL
 
 
 def _solve_realins_design(sigmas_arcsec: tuple, rotation: str, variant: str, hours: float, target_mgal: float):
-    from ..params import Experiment
-    from ..realins import AidConfig
-    from ..realins_design import g_sigma_hv
+    from gravalign.params import Experiment
+    from gravalign.realins import AidConfig
+    from gravalign.realins_design import g_sigma_hv
     exp = Experiment.paper()
     best = "none"
     for s in sorted(sigmas_arcsec, reverse=True):          # coarsest first: the first that meets it

@@ -5,11 +5,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..discretisation import discrete_model
-from ..kalman import covariance_run
-from ..params import Experiment
-from ..prior import Prior
-from .table import Table
+from gravalign.discretisation import discrete_model
+from gravalign.kalman import covariance_run
+from gravalign.params import Experiment
+from gravalign.prior import Prior
+from gravalign.lessons.table import Table
 
 __all__ = ["ARCSEC", "sigma_table", "precision_study", "Consistency", "consistency", "z_table",
            "SecondOrder", "second_order_vertical", "error_budget", "budget_table", "grade_table", "g_sigma"]

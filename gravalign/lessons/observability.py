@@ -1,9 +1,9 @@
 """Studies of the chapter "Observability: where the claim holds"."""
 from __future__ import annotations
 
-from ..observability import exact_rank, latitude_minor, observability
-from ..params import Experiment
-from .table import Table
+from gravalign.observability import exact_rank, latitude_minor, observability
+from gravalign.params import Experiment
+from gravalign.lessons.table import Table
 
 __all__ = ["VARIANT_NAMES", "rank_table", "exact_table", "minor_table"]
 

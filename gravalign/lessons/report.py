@@ -6,13 +6,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..conditioning import condition_curve, float64_condition
-from ..discretisation import discrete_model
-from ..kalman import covariance_run
-from ..observability import observability
-from ..params import Experiment
-from ..prior import Prior
-from .table import Table
+from gravalign.conditioning import condition_curve, float64_condition
+from gravalign.discretisation import discrete_model
+from gravalign.kalman import covariance_run
+from gravalign.observability import observability
+from gravalign.params import Experiment
+from gravalign.prior import Prior
+from gravalign.lessons.table import Table
 
 __all__ = ["Claim", "claims", "report_table"]
 
@@ -60,8 +60,8 @@ def claims(exp: Experiment | None = None) -> list:
     list of Claim
         In the paper's order.
     """
-    from ..derivation import compare_with_variant
-    from ..verification import convergence_study
+    from gravalign.derivation import compare_with_variant
+    from gravalign.verification import convergence_study
     exp = exp or Experiment.paper()
     out = []
     dpaper = compare_with_variant(exp, "paper", gravity="true-position")
@@ -142,7 +142,7 @@ def claims(exp: Experiment | None = None) -> list:
 def _real_ins_claim(exp: Experiment) -> Claim:
     """The open question: what an INS that can be built gets with GNSS alone (gravity at its
     computed position, ``derived-gradient``), against the accelerometers' sigma^f."""
-    from ..realins import CONFIGS, run_config
+    from gravalign.realins import CONFIGS, run_config
     m, _, run = run_config(exp, "derived-gradient", CONFIGS[0], hours=24.0)
     sg = run.sigma[-1, [m.state_names.index(f"g{i}") for i in (1, 2, 3)]]
     o = observability(exp.replace(variant="derived-gradient"), warn=False)
