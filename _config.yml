@@ -34,14 +34,19 @@ sphinx:
   # the API reference page (book/api.md) renders the numpydoc docstrings
   # everything a page needs comes from pip-installed packages, nothing from a CDN: MathJax 3.2.2
   # from sphinx-mathjax-offline (the package's folder name, with hyphens), plotly.js from the plotly wheel
-  extra_extensions: [sphinx.ext.autodoc, sphinx.ext.autosummary, sphinx.ext.napoleon, sphinx-mathjax-offline]
+  extra_extensions: [sphinx.ext.autodoc, sphinx.ext.autosummary, sphinx.ext.napoleon, sphinx-mathjax-offline, sphinx_exercise]
   local_extensions:
     kernel_env: book/_ext         # the chapters' kernels: static-book marker, one BLAS thread
     plotly_js: book/_ext          # plotly.min.js on pages with gravalign.explorer figures; GRAVALIGN_STATIC_BOOK=1
     notebook_download: book/_ext  # each chapter as .ipynb in the download menu (jupytext)
     thebe_off: book/_ext          # thebe is off: no sphinx-thebe scripts (they declare a const twice)
     page_hygiene: book/_ext       # drops a duplicated inline script, unused fontawesome.js, dead widget state
+    exercise_numbers: book/_ext   # sphinx-exercise turns numfig on: only the exercises keep their numbers
+    instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
   config:
+    html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
+    html_css_files: [tables.css]
+    math_numfig: false            # equations keep their own numbers when sphinx-exercise turns numfig on
     numfig: false                 # figures keep the paper's numbers in their captions; referenced by name
     html_context:
       default_mode: auto          # pydata-sphinx-theme's documented setting: light/dark as the reader's system

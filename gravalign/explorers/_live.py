@@ -21,6 +21,7 @@ import os
 
 import numpy as np
 
+import gravalign as ga
 from gravalign._params import SENSOR_GRADES, Experiment
 from gravalign.budget import steps_for_hours
 from gravalign.conditioning import float64_condition
@@ -74,6 +75,8 @@ class LiveExplorer:
         self.draw, self.controls, self.figure = draw, dict(controls), None
         self.output = W.Output()
         for w in self.controls.values():
+            if hasattr(w, "continuous_update"):     # sliders: one redraw on release, never one per step
+                w.continuous_update = False         # of a drag (the figure would trail the controls)
             w.observe(self._changed, names="value")
         self.widget = W.VBox([W.HBox(list(self.controls.values())[i:i + 3])
                               for i in range(0, len(self.controls), 3)] + [self.output])
@@ -164,10 +167,30 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     import gravalign as ga
     grade = check_choice("grade", grade, tuple(SENSOR_GRADES))
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
-    dm = ga.discrete_model(exp)
     steps = steps_for_hours(hours, h)
+    t, sigma, names = _sigma_run(exp, steps)
+    return ga.figures.fig_sigmas(t, sigma, names, "g", exp)
+
+
+#: covariance runs of the live sigma explorer: (Experiment, steps) -> (t, sigma, state names)
+_RUNS: dict = {}
+_RUNS_MAX = 16
+
+
+def _sigma_run(exp, steps):
+    """(t, sigma, names) of the square-root run over ``steps``; a run of the same experiment over
+    more steps is sliced (a shorter horizon T is its first part: the filter is causal), and the
+    last runs are kept, so moving T back or returning to a setting redraws at once."""
+    longer = [k for k in _RUNS if k[0] == exp and k[1] >= steps]
+    if longer:
+        t, sigma, names = _RUNS[min(longer, key=lambda k: k[1])]
+        return t[:steps + 1], sigma[:steps + 1], names
+    dm = ga.discrete_model(exp)
     run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
-    return ga.figures.fig_sigmas(run.t, run.sigma, dm.state_names, "g", exp)
+    if len(_RUNS) >= _RUNS_MAX:
+        _RUNS.pop(next(iter(_RUNS)))
+    _RUNS[(exp, steps)] = (run.t, run.sigma, tuple(dm.state_names))
+    return _RUNS[(exp, steps)]
 
 
 def live_sigma_explorer() -> LiveExplorer:
@@ -180,7 +203,6 @@ def live_sigma_explorer() -> LiveExplorer:
     """
     import ipywidgets as W
 
-    import gravalign as ga
     return LiveExplorer(sigma_figure, {
         "latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
         "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),

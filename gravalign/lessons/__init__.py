@@ -3,11 +3,34 @@ per chapter with the studies its cells call, each returning a :class:`~gravalign
 or a frozen dataclass, so that a chapter cell is one call and the numbers have one source.
 
 Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``observability``,
-``conditioning``, ``kalman``, ``report``.
+``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`).
 """
 import importlib as _importlib
 
-_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "real_ins", "report")
+from gravalign.lessons.exercises import check as _check
+
+_MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "real_ins", "report",
+            "exercises", "memo")
+
+
+def check(exercise_id, answer, strict=None):
+    """Check an answer to one of the book's exercises (:func:`gravalign.lessons.exercises.check`).
+
+    Parameters
+    ----------
+    exercise_id : str
+        The exercise's id, as the book prints it (e.g. ``"observability-1"``).
+    answer : object
+        Your answer, in the unit the question names.
+    strict : bool, optional
+        Raise on a wrong answer (the book's build does) instead of returning the verdict.
+
+    Returns
+    -------
+    Verdict
+        Right, or how far off and a hint.
+    """
+    return _check(exercise_id, answer, strict=strict)
 
 
 def __getattr__(name: str):
@@ -16,4 +39,4 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'gravalign.lessons' has no attribute {name!r}")
 
 
-__all__ = list(_MODULES)
+__all__ = list(_MODULES) + ["check"]

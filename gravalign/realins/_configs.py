@@ -203,7 +203,7 @@ class AidTable:
             A Markdown table.
         """
         hs = self.hours
-        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h" for h in hs for i in (1, 2, 3)] + ["rank"]
+        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h [mGal]" for h in hs for i in (1, 2, 3)] + ["rank"]
         out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in self.rows:
             if variants and r.variant not in variants:
@@ -230,18 +230,20 @@ class AidTable:
             A Markdown table.
         """
         hs = self.hours
-        head = ["model"] + [f"σ({grp}) {h:g} h" for grp in ("g", "δq", "β") for h in hs] + ["rank", "unobservable"]
+        groups = (("g", "mGal", "sigma_g", 1 / MGAL), ("δq", "m", "sigma_dq", 1.0),
+                  ("β", "arcsec", "sigma_beta", 1 / ARCSEC))
+        # one number per cell, the unit in the header
+        head = ["model"] + [f"σ({grp}{i}) {h:g} h [{unit}]" for grp, unit, _, _ in groups for h in hs
+                            for i in (1, 2, 3)] + ["rank", "unobservable"]
         out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for r in self.rows:
             if r.config != config:
                 continue
-            fmt = lambda a, k: ", ".join(f"{x * k:.3g}" for x in a)   # noqa: E731
-
-            def fmt_g(h, r=r):                        # "(prior)" after a prior-limited sigma(g)
-                return ", ".join(f"{x / MGAL:.3g}" + (" (prior)" if r.prior_limited and r.prior_limited[h][i] else "")
-                                 for i, x in enumerate(r.sigma_g[h]))
-            vals = [fmt_g(h) for h in hs] + [fmt(r.sigma_dq[h], 1.0) for h in hs] + \
-                [fmt(r.sigma_beta[h], 1 / ARCSEC) for h in hs]
+            def cell(attr, k, h, i, x, r=r):          # "(prior)" after a prior-limited sigma(g)
+                mark = attr == "sigma_g" and r.prior_limited and r.prior_limited[h][i]
+                return f"{x * k:.3g}" + (" (prior)" if mark else "")
+            vals = [cell(attr, k, h, i, x) for _, _, attr, k in groups for h in hs
+                    for i, x in enumerate(getattr(r, attr)[h])]
             null = "; ".join("{" + ", ".join(sorted(d)) + "}" for d in r.null_space) or "none"
             out.append("| " + " | ".join([r.model] + vals + [f"{r.rank}/{r.n}", null]) + " |")
         return "\n".join(out)
