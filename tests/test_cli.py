@@ -196,5 +196,6 @@ def test_json_flag_chooses_json_and_the_default_is_a_readable_summary(capsys):
     rc, js, err = run_main(capsys, "filter", "--hours", "1", "--json")
     d = json.loads(js)
     g2 = d["sigma"][-1][d["state_names"].index("g2")]
-    line = next(ln for ln in out.splitlines() if ln.strip().startswith("g2:"))
+    final = out.split("final sigma (SI) at t = 3600 s:")[1]
+    line = next(ln for ln in final.splitlines() if ln.strip().startswith("g2:"))
     assert float(line.split(":")[1]) == pytest.approx(g2, rel=1e-5)     # the summary shows 6 digits
