@@ -1,5 +1,7 @@
 """One chapter live in a real JupyterLab (Playwright + Debian's Chromium): Run All finishes
-within a minute, and moving a slider of its live explorer redraws the figure (once, on release).
+without a traceback, and moving a slider of its live explorer redraws the figure (once, on release).
+The times (Run All <= 60 s, a move <= 1 s, issue #17) are targets of ``bench/live_notebook.py``,
+not assertions here: a loaded machine must not fail a correct program.
 
 Uses ``bench/live_notebook.py`` (which also times several moves).  Skipped without Chromium or
 JupyterLab.  The chapter's heavy results come from the book build's store
@@ -7,7 +9,6 @@ JupyterLab.  The chapter's heavy results come from the book build's store
 """
 import importlib.util
 import pathlib
-import shutil
 
 import pytest
 
@@ -15,7 +16,6 @@ pytest.importorskip("playwright.sync_api")
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 CHROMIUM = "/usr/bin/chromium"
-RUN_ALL_BUDGET = 60.0           # s (issue #17)
 
 
 def _bench():
@@ -32,16 +32,16 @@ def test_conditioning_chapter_live(request):
             pytest.fail(f"{CHROMIUM} not found")
         pytest.skip(f"{CHROMIUM} not found: `apt-get install chromium`")
     bench = _bench()
-    if not bench.JUPYTER.exists() and shutil.which("jupyter") is None:
-        pytest.skip("JupyterLab is not installed")
+    if importlib.util.find_spec("jupyterlab") is None:
+        pytest.skip("JupyterLab is not installed (the README's notebook command installs it)")
     if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
         request.getfixturevalue("book_build")           # the build stores the heavy results
     label, values = bench.MOVES["conditioning"]
     with bench.live_session("conditioning") as (page, seconds):
-        assert seconds <= RUN_ALL_BUDGET, f"Run All took {seconds:.1f} s (budget {RUN_ALL_BUDGET:g} s)"
+        print(f"Run All: {seconds:.1f} s")
         tracebacks = page.evaluate("document.querySelectorAll('.jp-Notebook [data-mime-type="
                                    "\"application/vnd.jupyter.error\"]').length")
         assert tracebacks == 0, "a cell raised"
         dt = bench.move(page, label, values[0])
         title = page.evaluate("document.querySelector('.jp-OutputArea .widget-vbox img') !== null")
-        assert title and dt < 30.0
+        assert title, f"no figure after the move ({dt:.1f} s)"
