@@ -165,11 +165,17 @@ def _figures(args):
 
 
 def _design(args):
+    from gravalign._prior import Prior
+    from gravalign.imu_errors import parse_imu
     from gravalign.realins import solve_attitude_sigma
     from gravalign.validation import check_positive
     exp = experiment_from_args(args, h=check_positive("h", args.h))
+    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
+                    turn_jumps=not args.no_turn_jumps)
+    prior = Prior(init=args.prior)                  # checked by Prior
     return solve_attitude_sigma(exp, variant=exp.variant, rotation=args.rotation, hours=args.hours,
-                                target=args.target, aids=args.aid).as_dict()
+                                target=args.target, aids=args.aid, prior=prior,
+                                errors={"imu": imu} if imu.any else None).as_dict()
 
 
 #: name -> (handler, [(option, keyword arguments of add_argument)])
@@ -206,7 +212,14 @@ SUBCOMMANDS = {
         ("--target", dict(type=float, default=1e-6, help="target on sigma of g1, g2, g3 at T, m/s^2, in [1e-15, 1]")),
         ("--aid", dict(action="append", default=[], help="extra aid, repeatable: azimuth:10arcsec; "
                        "attitude:1arcsec:bias=5arcsec gives the reference's bias (its sigma is only the start)")),
-        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)"))]),
+        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
+        ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
+                                                     "(INS initialised at the GNSS fix)")),
+        ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
+        ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
+        ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
+        ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
+        ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),

@@ -6,7 +6,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from gravalign.figures._style import PALETTE, style
-from gravalign.units import MGAL
+from gravalign.units import ARCSEC, MGAL
 
 
 def null_space_map(table, variant: str = "derived-gradient"):
@@ -185,4 +185,48 @@ def peer_plot(peer):
             ax.set_xlabel("t, h")
             ax.set_ylabel("m")
             ax.legend(fontsize=7)
+    return fig
+
+
+def sensitivity_plot(result):
+    """Which assumption decides the real-INS answer: one horizontal bar per change (log x, mGal).
+
+    Two panels, sigma(g_h) = max(sigma(g1), sigma(g2)) and sigma(g3) at the horizon; the
+    baseline (the solved design) and the target as vertical lines; a prior-limited sigma
+    hatched and labelled "(prior)"; the tide bar (an estimate bias, not a sigma) in its own colour.
+
+    Parameters
+    ----------
+    result : Sensitivity
+        From :func:`gravalign.realins.sensitivity`.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+    """
+    bars = list(result.bars)
+    base = result.bar("baseline")
+    with style():
+        fig, axes = plt.subplots(1, 2, figsize=(10.5, 0.36 * len(bars) + 1.6), sharey=True)
+        y = np.arange(len(bars))[::-1]
+        for ax, comp, title in ((axes[0], "h", "σ(g_h) = max σ(g1), σ(g2)"), (axes[1], "v", "σ(g3)")):
+            vals = [getattr(b, f"bias_{comp}") if b.is_bias else getattr(b, f"sigma_{comp}") for b in bars]
+            vals = np.array(vals) / MGAL
+            for yi, b, v in zip(y, bars, vals):
+                lim = (not b.is_bias) and getattr(b, f"prior_limited_{comp}")
+                col = PALETTE[3] if b.is_bias else (PALETTE[1] if lim else PALETTE[0])
+                ax.barh(yi, v, color=col, hatch="//" if lim else None, edgecolor="black", linewidth=0.4)
+                ax.text(v, yi, f" {v:.3g}" + (" (prior)" if lim else "") + (" bias" if b.is_bias else ""),
+                        va="center", fontsize=8)
+            ax.axvline(result.target / MGAL, color="black", ls="--", lw=1, label="target")
+            ax.axvline(getattr(base, f"sigma_{comp}") / MGAL, color=PALETTE[2], ls=":", lw=1.2, label="baseline")
+            ax.set_xscale("log")
+            lo, hi = np.nanmin(vals[vals > 0]), np.nanmax(vals)
+            ax.set_xlim(lo / 3, hi * 30)
+            ax.set_xlabel("mGal at the horizon")
+            ax.set_title(title)
+        axes[0].set_yticks(y, [b.label for b in bars])
+        axes[0].legend(loc="lower right", fontsize=8)
+        fig.suptitle(f"one assumption at a time: {result.setup.get('rotation')}, reference "
+                     f"{result.attitude_sigma / ARCSEC:.3g}″, {result.setup.get('hours'):g} h")
     return fig

@@ -4,7 +4,7 @@ Parts (private): ``_configs`` (aid configurations, :func:`run_config`, :func:`ai
 ``_truth`` (realisability and the nonlinear-truth runs), ``_design`` (design sweeps, pairs,
 plain answers), ``_solver`` (the design solver: the largest reference sigma meeting a target),
 ``_psi`` (the psi-angle error model, eigen-periods, the longitude direction), ``_peer`` (the inu
-comparison).
+comparison), ``_sensitivity`` (the design under each assumption changed one at a time).
 """
 from gravalign.realins._configs import (
     CONFIGS,
@@ -51,8 +51,16 @@ from gravalign.realins._psi import (
     psi_model_matrix,
     psi_transform,
 )
+from gravalign.realins._sensitivity import (
+    SENSITIVITY_CASES,
+    SENSITIVITY_KEYS,
+    Sensitivity,
+    SensitivityBar,
+    case_run,
+    sensitivity,
+)
 from gravalign.realins._solver import SIGMA_MAX, SIGMA_MIN, DesignCheck, DesignSolution, solve_attitude_sigma
 from gravalign.realins._tide_effect import TideEffect, tide_effect, tide_residuals
 from gravalign.realins._truth import Realisability, aided_truth, realisability
 
-__all__ = ['ARCSEC', 'AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SIGMA_MAX', 'SIGMA_MIN', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']
+__all__ = ['ARCSEC', 'AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SIGMA_MAX', 'SENSITIVITY_CASES', 'SENSITIVITY_KEYS', 'SIGMA_MIN', 'Sensitivity', 'SensitivityBar', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'case_run', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'sensitivity', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']

@@ -23,6 +23,7 @@ import numpy as np
 from gravalign._params import Experiment
 from gravalign._prior import Prior
 from gravalign.aids import aided_prior
+from gravalign.imu_errors import ImuErrors
 from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
 from gravalign.observability import gramian_observability
 from gravalign.rotation import model_schedule
@@ -71,7 +72,7 @@ MODELS = (("paper", "paper"), ("derived (eq. 5)", "derived"),
 
 
 def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 24.0, prior=None,
-               form: str = "sqrt", keep: bool = False):
+               form: str = "sqrt", keep: bool = False, imu=None):
     """(model, P0, FilterRun) of one variant and aid configuration over ``hours``.
 
     Parameters
@@ -90,6 +91,11 @@ def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 
         Covariance-run form (``"sqrt"``: square-root filter).
     keep : bool
         Keep the gains (needed by :func:`gravalign.filter_data`).
+    imu : ImuErrors, optional
+        Errors a real IMU and GNSS have beyond eq. (6) (:mod:`gravalign.imu_errors`: scale
+        factors, ARW, Gauss-Markov GNSS, GNSS velocity noise, turn jumps); None or all off:
+        the paper's model.  With ``prior=Prior(init="consistent")`` the correlated GNSS error
+        enters the fix too.
 
     Returns
     -------
@@ -101,8 +107,13 @@ def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 
         The covariance run.
     """
     hours = check_positive("hours", hours)
-    m = model_schedule(exp, config.rotation, config.aids, variant=variant)
-    P0 = aided_prior(exp, m.state_names, prior, config.aids, variant=variant)
+    if imu is not None and not isinstance(imu, ImuErrors):
+        raise ValueError(f"imu must be an ImuErrors (gravalign.imu_errors) or None, got {type(imu).__name__}")
+    if prior is not None and not isinstance(prior, Prior):
+        raise ValueError(f"prior must be a Prior or None, got {type(prior).__name__}")
+    opts = {"imu": imu} if imu is not None and imu.any else {}
+    m = model_schedule(exp, config.rotation, config.aids, variant=variant, **opts)
+    P0 = aided_prior(exp, m.state_names, prior, config.aids, variant=variant, imu=opts.get("imu"))
     steps = int(round(hours * 3600 / exp.h))
     if steps < 1:
         raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
