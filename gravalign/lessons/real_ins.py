@@ -10,8 +10,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gravalign._params import Experiment
+from gravalign._prior import Prior
 from gravalign.gridmap import shared_pool
 from gravalign.realins import (
+    CONFIGS,
     TRUTH_CASES,
     aid_table,
     aided_truth,
@@ -19,9 +21,14 @@ from gravalign.realins import (
     dwell_sweep,
     inu_comparison,
     realisability,
+    run_config,
+    sensitivity,
+    solve_attitude_sigma,
+    tide_effect,
 )
+from gravalign.units import MGAL
 
-__all__ = ["Studies", "start"]
+__all__ = ["PriorEcho", "Studies", "prior_echo", "start"]
 
 
 @dataclass
@@ -34,8 +41,11 @@ class Studies:
         The experiment they share.
     jobs : dict
         Name -> future: ``"realisability"``, ``"attitude"`` (the attitude-reference sweep),
-        ``"dwell"`` (the dwell sweep), ``"peer"`` (inu, 2 h, height aided) and each label of
-        :data:`~gravalign.realins.TRUTH_CASES`.
+        ``"dwell"`` (the dwell sweep), ``"peer"`` (inu, 2 h, height aided), each label of
+        :data:`~gravalign.realins.TRUTH_CASES`, ``"prior_echo"`` (:func:`prior_echo`),
+        ``"sensitivity"`` (:func:`gravalign.realins.sensitivity` of z180x180:30min),
+        ``"design_z180"``, ``"design_fixed"`` (the design solver for z180:30min and a fixed IMU)
+        and ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference).
     """
 
     exp: Experiment
@@ -84,4 +94,78 @@ def start(exp: Experiment | None = None) -> Studies:
     jobs = {"realisability": pool.submit(realisability, exp), "attitude": pool.submit(design_sweep, exp),
             "dwell": pool.submit(dwell_sweep, exp), "peer": pool.submit(inu_comparison, 2.0, height_aided=True)}
     jobs.update({lab: pool.submit(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
+    jobs.update({"sensitivity": pool.submit(sensitivity, exp), "prior_echo": pool.submit(prior_echo, exp),
+                 "design_z180": pool.submit(solve_attitude_sigma, exp, rotation="z180:30min"),
+                 "design_fixed": pool.submit(solve_attitude_sigma, exp, rotation=None),
+                 "tide_z180": pool.submit(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)
+
+
+@dataclass(frozen=True)
+class PriorEcho:
+    """sigma(g_h) of the realisable model with GNSS alone, 24 h, against the prior that decides it.
+
+    Attributes
+    ----------
+    dq0 : tuple of float
+        Position priors sigma0(dq) of the independent prior, m.
+    independent : tuple of float
+        max(sigma(g1), sigma(g2)) at 24 h for each, m/s^2.
+    independent_echo : tuple of float
+        G sigma0(dq) / R for each (G = GM/R^2), m/s^2.
+    beta0 : tuple of float
+        Attitude priors sigma0(beta) of the consistent prior, rad.
+    consistent : tuple of float
+        max(sigma(g1), sigma(g2)) at 24 h for each, m/s^2.
+    consistent_echo : tuple of float
+        G sigma0(beta) for each, m/s^2.
+    """
+
+    dq0: tuple
+    independent: tuple
+    independent_echo: tuple
+    beta0: tuple
+    consistent: tuple
+    consistent_echo: tuple
+
+    def markdown(self) -> str:
+        """The two priors' rows: one number per cell, mGal."""
+        out = ["| prior | σ0 | σ(g_h) 24 h (mGal) | echo of the prior (mGal) |", "|---|---|---|---|"]
+        out += [f"| independent, σ0(δq) | {d:g} m | {s / MGAL:.3g} | {e / MGAL:.3g} |"
+                for d, s, e in zip(self.dq0, self.independent, self.independent_echo)]
+        out += [f"| consistent, σ0(β) | {b:g} rad | {s / MGAL:.3g} | {e / MGAL:.3g} |"
+                for b, s, e in zip(self.beta0, self.consistent, self.consistent_echo)]
+        return "\n".join(out)
+
+
+def _gh(exp, prior):
+    run = run_config(exp, "derived-gradient", CONFIGS[0], 24.0, prior)[2]
+    names = list(run.state_names)
+    return float(max(run.sigma[-1, names.index("g1")], run.sigma[-1, names.index("g2")]))
+
+
+def prior_echo(exp: Experiment | None = None, dq0=(1.0, 10.0, 100.0), beta0=(1e-3, 1e-5)) -> PriorEcho:
+    """GNSS-only sigma(g_h) at 24 h under the independent prior (several sigma0(dq)) and the
+    consistent prior (several sigma0(beta)), next to the closed-form echoes G sigma0(dq)/R and
+    G sigma0(beta).
+
+    Parameters
+    ----------
+    exp : Experiment, optional
+        Default ``Experiment.paper()``.
+    dq0 : sequence of float
+        sigma0(dq), m.
+    beta0 : sequence of float
+        sigma0(beta), rad.
+
+    Returns
+    -------
+    PriorEcho
+    """
+    exp = exp or Experiment.paper()
+    R = exp.site.radius
+    G = exp.site.gm / R ** 2
+    ind = tuple(_gh(exp, Prior(dq=d)) for d in dq0)
+    con = tuple(_gh(exp, Prior(beta=b, init="consistent")) for b in beta0)
+    return PriorEcho(dq0=tuple(dq0), independent=ind, independent_echo=tuple(G * d / R for d in dq0),
+                     beta0=tuple(beta0), consistent=con, consistent_echo=tuple(G * b for b in beta0))
