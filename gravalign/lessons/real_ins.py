@@ -20,6 +20,7 @@ from gravalign.realins import (
     design_sweep,
     dwell_sweep,
     inu_comparison,
+    inu_simulator_divergence,
     realisability,
     run_config,
     sensitivity,
@@ -45,7 +46,9 @@ class Studies:
         :data:`~gravalign.realins.TRUTH_CASES`, ``"prior_echo"`` (:func:`prior_echo`),
         ``"sensitivity"`` (:func:`gravalign.realins.sensitivity` of z180x180:30min),
         ``"design_z180"``, ``"design_fixed"`` (the design solver for z180:30min and a fixed IMU)
-        and ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference).
+        ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference) and
+        ``"divergence"`` (the nonlinear simulator against free-inertial inu in 3D, central and
+        normal field).
     """
 
     exp: Experiment
@@ -97,6 +100,7 @@ def start(exp: Experiment | None = None) -> Studies:
     jobs.update({"sensitivity": pool.submit(sensitivity, exp), "prior_echo": pool.submit(prior_echo, exp),
                  "design_z180": pool.submit(solve_attitude_sigma, exp, rotation="z180:30min"),
                  "design_fixed": pool.submit(solve_attitude_sigma, exp, rotation=None),
+                 "divergence": pool.submit(inu_simulator_divergence),
                  "tide_z180": pool.submit(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)
 
