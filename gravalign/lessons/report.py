@@ -9,9 +9,10 @@ import numpy as np
 from gravalign._discretisation import discrete_model
 from gravalign._params import Experiment
 from gravalign._prior import Prior
+from gravalign.aids import aided_prior
 from gravalign.conditioning import condition_curve, float64_condition
 from gravalign.derivation import compare_with_variant
-from gravalign.kalman import covariance_run
+from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
 from gravalign.lessons.table import Table
 from gravalign.observability import observability
 from gravalign.realins import CONFIGS, run_config
@@ -144,21 +145,28 @@ def claims(exp: Experiment | None = None) -> list:
 def _real_ins_claim(exp: Experiment) -> Claim:
     """The open question: what an INS that can be built gets with GNSS alone (gravity at its
     computed position, ``derived-gradient``), against the accelerometers' sigma^f."""
-    m, _, run = run_config(exp, "derived-gradient", CONFIGS[0], hours=24.0)
-    sg = run.sigma[-1, [m.state_names.index(f"g{i}") for i in (1, 2, 3)]]
+    m, P0, run = run_config(exp, "derived-gradient", CONFIGS[0], hours=24.0)
+    names = list(m.state_names)
+    gi = [names.index(f"g{i}") for i in (1, 2, 3)]
+    sg = run.sigma[-1, gi]
+    # the data or the prior? the same run with the initial-condition prior widened (kalman.prior_limits)
+    P0s = aided_prior(exp, names, Prior().scaled(np.sqrt(PRIOR_SCALE)), (), variant="derived-gradient")
+    lim = marks_from_runs(["g1", "g2", "g3"], sg, covariance_run(m, P0s, len(run.t) - 1).sigma[-1, gi]).limited
+    marked = [f"{x / MGAL:.3g}" + (" (prior)" if lim[f"g{i + 1}"] else "") for i, x in enumerate(sg)]
     o = observability(exp.replace(variant="derived-gradient"), warn=False)
     lost = [k for k, v in o.g_estimable.items() if not v]
     sf = max(exp.sensors.sig_f)
-    ok = bool(np.all(sg <= 2 * sf)) and not lost
+    ok = bool(np.all(sg <= 2 * sf)) and not lost and not any(lim.values())
     return Claim("3D gravimetry during alignment (what a real INS gets: gravity at its computed position, "
                  "GNSS only, 24 h)",
-                 f"σ(g_i) = {_join(sg / MGAL, '.3g')} mGal; rank {o.rank}/{o.n}; not estimable: "
-                 f"{', '.join(lost) or 'none'}",
+                 f"σ(g_i) = {', '.join(marked)} mGal ('(prior)': the prior's echo, not a result); "
+                 f"rank {o.rank}/{o.n}; not estimable: {', '.join(lost) or 'none'}",
                  "reproduced" if ok else "**contradicted** without eq. (5): the horizontal anomaly is "
-                 "tied to the tilt and the east component is lost; it takes an attitude reference and IMU "
-                 "indexing (see the real-INS chapter)",
-                 "reproduced iff every σ(g_i) is within 2 σ^f and every g_i is estimable", "real_ins.md",
-                 {"sigma_g": sg.tolist(), "rank": o.rank, "lost": lost})
+                 "tied to the tilt, its σ is the position prior's echo and the east component is lost; it "
+                 "takes an attitude reference tied to the geodetic frame (see the real-INS chapter)",
+                 "reproduced iff every σ(g_i) is within 2 σ^f, decided by the data, and every g_i is estimable",
+                 "real_ins.md", {"sigma_g": sg.tolist(), "rank": o.rank, "lost": lost,
+                                 "prior_limited": [bool(lim[f"g{i}"]) for i in (1, 2, 3)]})
 
 
 def report_table(rows) -> Table:
