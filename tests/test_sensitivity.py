@@ -106,3 +106,16 @@ def test_run_config_bad_input(kw, needle):
 def test_sensitivity_bad_input(kw, needle):
     with pytest.raises(ValueError, match=needle):
         sensitivity(EXP, **{"attitude_sigma": ARCSEC, **kw})
+
+
+def test_prior_echo_scales_with_the_prior():
+    # GNSS alone: sigma(g_h) is the echo G sigma0(dq) / R of the position prior (closed form, G = GM/R^2)
+    # for a wide prior, and G sigma0(beta) of the attitude prior for an INS set at the GNSS fix
+    from gravalign.lessons.real_ins import prior_echo
+    site = EXP.site
+    G = site.gm / site.radius ** 2
+    e = prior_echo(EXP, dq0=(10.0, 100.0), beta0=(1e-5,))
+    for d, s in zip(e.dq0, e.independent):
+        assert s == pytest.approx(G * d / site.radius, rel=0.03)
+    assert e.consistent[0] == pytest.approx(G * 1e-5, rel=0.03)
+    assert "| consistent, σ0(β) | 1e-05 rad |" in e.markdown()
