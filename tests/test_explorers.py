@@ -10,7 +10,9 @@ pytest.importorskip("plotly")
 
 import gravalign as ga
 from gravalign import explorers as E
-from gravalign.explorers import _book as X  # _KALMAN: the cache the test clears
+from gravalign import explorers as X
+from gravalign.explorers import _core as explorers_core  # the inline-plotly.js flag the tests reset
+from gravalign.explorers._kalman import _KALMAN  # the cache of Kalman runs the test clears
 
 LATS = (30.0, 45.0)
 GRADES = ("paper", "tactical")
@@ -123,7 +125,7 @@ def test_switch_data_are_consistent(kalman, fig1, obs):
 
 def test_html_is_deterministic_and_self_contained(kalman):
     a = kalman["sigmas"].to_html()
-    X._KALMAN.clear()                                    # recompute every point from scratch
+    _KALMAN.clear()                                    # recompute every point from scratch
     b = X.sigma_explorer(latitudes=LATS, grades=GRADES, variants=("paper",)).to_html()
     assert a == b
     assert re.findall(r"https?://", a) == []             # no CDN, no remote resource of any kind
@@ -136,11 +138,11 @@ def test_html_is_deterministic_and_self_contained(kalman):
 
 def test_notebook_display_carries_plotly_js_once(monkeypatch, obs):
     monkeypatch.delenv("GRAVALIGN_STATIC_BOOK", raising=False)
-    monkeypatch.setattr(E, "_INLINE_DONE", False)
+    monkeypatch.setattr(explorers_core, "_INLINE_DONE", False)
     first, second = obs._repr_html_(), obs._repr_html_()
     assert "plotly.js v" in first and "plotly.js v" not in second
     monkeypatch.setenv("GRAVALIGN_STATIC_BOOK", "1")
-    monkeypatch.setattr(E, "_INLINE_DONE", False)
+    monkeypatch.setattr(explorers_core, "_INLINE_DONE", False)
     assert "plotly.js v" not in obs._repr_html_()
 
 

@@ -42,12 +42,12 @@ def test_zero_steps_and_bad_values_are_refused(hours, h, needle):
 
 
 def test_cli_says_when_it_rounds_the_horizon_up(capsys):
-    rc = main(["filter", "--hours", "0.01", "--h", "30"])
+    rc = main(["filter", "--hours", "0.01", "--h", "30", "--json"])
     out, err = capsys.readouterr()
     d = json.loads(out)
     assert rc == 0 and d["t"][-1] == 60.0 and "rounded up to 2 steps = 60 s" in d["note"]
     assert "note: horizon rounded up to 2 steps = 60 s" in err
-    rc = main(["filter", "--hours", "1"])
+    rc = main(["filter", "--hours", "1", "--json"])
     out, err = capsys.readouterr()
     d = json.loads(out)
     assert rc == 0 and d["t"][-1] == 3600.0 and "note" not in d and "rounded" not in err
