@@ -1,9 +1,9 @@
 """`figures --out` is resolved and checked before any work (issue #18)."""
 import os
+import pathlib
 
 import pytest
 
-import gravalign.figures as gallery
 from gravalign.cli import main
 from gravalign.figures import check_output_dir
 
@@ -74,6 +74,6 @@ def test_good_paths_pass_and_leave_nothing(tmp_path):
     link = tmp_path / "link"
     os.symlink(real, link)
     for out in (real, link, tmp_path / "new" / "deeper", str(tmp_path / "x"), "\u00e9" * 127):
-        assert check_output_dir(out) == gallery.pathlib.Path(os.fsdecode(os.fsencode(out)))
+        assert check_output_dir(out) == pathlib.Path(os.fsdecode(os.fsencode(out)))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]    # no probe left, nothing created
     assert list(real.iterdir()) == []

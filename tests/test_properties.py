@@ -209,7 +209,7 @@ common = st.fixed_dictionaries({}, optional={
 
 
 def argv_of(cmd, opts):
-    out = [cmd]
+    out = [cmd, "--json"]
     for k, v in opts.items():
         out += [f"{k}={v}"]
     return out
