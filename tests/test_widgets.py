@@ -86,7 +86,7 @@ def test_sliders_redraw_on_release_only():
     import ipywidgets as W
 
     from gravalign.explorers import _live as widgets
-    for make in (widgets.sigma_explorer, widgets.conditioning_explorer):
+    for make in (widgets.live_sigma_explorer, widgets.live_conditioning_explorer):
         ex = make()
         sliders = [w for w in ex.controls.values() if isinstance(w, (W.FloatSlider, W.FloatLogSlider, W.IntSlider))]
         assert sliders
@@ -96,8 +96,9 @@ def test_sliders_redraw_on_release_only():
 def test_shorter_horizon_is_the_first_part_of_a_longer_run():
     """The explorer slices a kept longer run for a shorter T: identical to running the shorter one."""
     exp = ga.Experiment.paper(h=60.0)
-    widgets._sigma_run(exp, 600)
-    t, sigma, names = widgets._sigma_run(exp, 300)
+    from gravalign.explorers._live import _sigma_run
+    _sigma_run(exp, 600)
+    t, sigma, names = _sigma_run(exp, 300)
     dm = ga.discrete_model(exp)
     run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 300)
     assert np.array_equal(sigma, run.sigma) and np.array_equal(t, run.t) and names == tuple(dm.state_names)

@@ -84,7 +84,8 @@ def parse_form(form, float64_only: bool = False, why: str = "") -> tuple[Form, i
     True
     """
     allowed = FLOAT64_FORMS if float64_only else FLOAT64_FORMS + ("mpNN",)
-    msg = f"form must be one of {', '.join(map(repr, allowed))}" + (f" ({why})" if why else "")
+    msg = (f"form must be {'a float64 form, ' if float64_only else ''}one of {', '.join(map(repr, allowed))}"
+           + (f" ({why})" if why else ""))
     if not isinstance(form, str):
         raise ValueError(f"{msg}, got {form!r}")
     if form in FLOAT64_FORMS:
