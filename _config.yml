@@ -9,7 +9,7 @@ execute:
   # cache: a rebuild after a prose-only edit re-runs nothing (jupyter-cache keys on code);
   # the README's book command and CI start from an empty _build, so they re-run everything
   execute_notebooks: cache
-  timeout: 600
+  timeout: 1800                  # per cell, s: the real-INS chapter collects its long studies in one cell
   allow_errors: false
   stderr_output: remove-warn
 
