@@ -33,6 +33,8 @@ def _is_book_test(item) -> bool:
 def pytest_collection_modifyitems(session, config, items):
     book = [i for i in items if _is_book_test(i)]
     items[:] = [i for i in items if not _is_book_test(i)] + book
+    if config.option.collectonly:        # --collect-only: list, build nothing (and delete no _build)
+        return
     if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in book):
         _start_build()
 
