@@ -277,7 +277,7 @@ class LongitudeDirection:
     angle_arcsec : float
         Angle between that beta (its line) and the spin axis w, arcsec.
     closed_form_diff : float
-        max |null vector - :func:`longitude_null_vector`| over max ``|closed form|`` (dq1 = 1 both).
+        max ``|null vector - longitude_null_vector()|`` over max ``|closed form|`` (dq1 = 1 both).
     null_space : tuple of dict
         The Gramian's null space as displayed.
     aids : tuple of str

@@ -62,7 +62,7 @@ class SensitivityBar:
     prior_limited_h, prior_limited_v : bool
         True where that sigma is the prior's echo, not a result.
     bias_h, bias_v : float
-        Bias-only bars (the tide): max |error of g1, g2| and |error of g3| at the horizon, m/s^2
+        Bias-only bars (the tide): max ``|error of g1, g2|`` and ``|error of g3|`` at the horizon, m/s^2
         (NaN for a sigma bar).
     """
 
