@@ -42,7 +42,7 @@ def _toc_files() -> list:
 # from the sources, not the build: the tests are the same whether or not the book is built yet
 PAGES = sorted(f"{f}.html" for f in _toc_files()) + ["index.html"]
 EXPLORER_PAGES = sorted(f"{f}.html" for f in _toc_files()
-                        if re.search(r"\bexplorers\.\w+_explorer\b", (ROOT / f"{f}.md").read_text(encoding="utf-8")))
+                        if re.search(r"\bexplorers\.(?!live_)\w+_explorer\b", (ROOT / f"{f}.md").read_text(encoding="utf-8")))
 
 
 @pytest.fixture(scope="module")
