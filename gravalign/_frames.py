@@ -9,7 +9,7 @@ Frame ``ox`` is geographic: ox1 east, ox2 north, ox3 along q (up).  On a fixed b
 ``w = (0, u cos phi, u sin phi)``, ``q = (0, 0, R)`` and ``p = w x q`` (so that
 q' = Omega q + p = 0, eq. (1)).  ``Omega_ik = -e_ijk w_j``, i.e. ``Omega a = -w x a``.
 
-:mod:`gravalign` builds the matrices of eqs. (3)-(6) from these (and re-exports them).
+:mod:`gravalign` builds the matrices of eqs. (3)-(6) from these (and exports them).
 """
 from __future__ import annotations
 

@@ -9,7 +9,7 @@ is one :func:`gravalign.run_experiment` (square-root filter), computed once per 
 
 The Kalman explorers (and the grid constants they share with the others) are in
 :mod:`gravalign.explorers`; this module holds the Fig. 1 and observability explorers
-(multi-precision conditioning and rank of the model's operators) and re-exports the rest.
+(multi-precision conditioning and rank of the model's operators); the package exports the rest.
 """
 from __future__ import annotations
 

@@ -48,7 +48,7 @@ order, float arrays as plotly's base64 typed arrays (``f32``: float32, 7 signifi
 a quarter of the size of decimal text).
 
 The controls, their layout and switch script, and the trace-data helpers are in
-:mod:`gravalign.explorers` (re-exported here); this module builds the figure from the
+:mod:`gravalign.explorers` (exported by the package); this module builds the figure from the
 grid and writes its HTML.
 """
 from __future__ import annotations

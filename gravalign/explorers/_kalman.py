@@ -1,4 +1,4 @@
-"""The Kalman explorers of Figs. 2-4 and 5-7 (re-exported by :mod:`gravalign.explorers`).
+"""The Kalman explorers of Figs. 2-4 and 5-7 (exported by :mod:`gravalign.explorers`).
 
 Each grid point (latitude x sensor grade x variant) is one :func:`gravalign.run_experiment` of
 the paper's experiment (square-root filter, 24 h, seed 20), computed once per process by

@@ -6,8 +6,8 @@
   for model variants x aid configurations (GNSS only, attitude / azimuth references, indexing);
 * :func:`aided_truth` -- one filter run against the nonlinear simulator, aided and turned.
 
-The flow-map check and the nonlinear-truth run are in :mod:`gravalign.realins` (re-exported
-here).
+The flow-map check and the nonlinear-truth run are in :mod:`gravalign.realins`
+(``_truth``).
 
 The design studies (sweeps, the tilt / g / f pairs, the plain answers) are in
 :mod:`gravalign.realins`.
