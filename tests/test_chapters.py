@@ -41,7 +41,11 @@ def test_every_chapter_is_rendered_and_executed(book_build, chapter):
     page = HTML / f"{chapter}.html"
     assert page.exists(), f"{page} not built"
     html = page.read_text()
-    assert "Traceback (most recent call last)" not in html
+    # a cell that raised shows its traceback; a doctest that shows a refusal marks its own
+    # traceback line as doctest output (<span class="gt">), which is the documented behaviour
+    failed = html.count("Traceback (most recent call last)") - html.count(
+        '<span class="gt">Traceback (most recent call last)')
+    assert failed == 0, f"{chapter}: {failed} traceback(s) outside doctests"
     if is_notebook(ROOT / f"{chapter}.md"):
         # an executed notebook page carries cell outputs
         assert 'class="cell_output' in html, f"{chapter}: no executed output on the page"
