@@ -44,6 +44,11 @@ def stacked_operator(exp: Experiment, N: int, h: float = 100.0) -> np.ndarray:
     check_experiment(exp)
     N = check_count("N", N, minimum=0, maximum=STACK_N_MAX)
     d = discretise(continuous_model(exp), check_range("h", h, *RANGES["h"]))
+    return _stack(d, N)
+
+
+def _stack(d, N: int) -> np.ndarray:
+    """[H; H Phi; ...; H Phi^N] of a discrete model ``d`` (checked inputs)."""
     blocks, B = [], d.H.copy()
     for k in range(N + 1):
         blocks.append(B)
@@ -105,8 +110,13 @@ def float64_condition(exp: Experiment, Ns, h: float = 100.0, normalised: bool = 
     def lg(s):
         return float(np.log10(s[0] / s[-1])) if s[-1] > 0 else math.inf
 
+    check_experiment(exp)
+    d = discretise(continuous_model(exp), check_range("h", h, *RANGES["h"]))
+    # the stack for N is the first m (N + 1) rows of the stack for max(Ns): built once
+    full = _stack(d, max(Ns)) if Ns else None
+    m = d.H.shape[0]
     for N in Ns:
-        A = stacked_operator(exp, N, h)
+        A = full[:m * (N + 1)]
         if not np.all(np.isfinite(A)):                # H Phi^N overflows float64 (an unstable channel)
             for key in ("svd", "qr", "normal"):
                 out[key].append(math.inf)

@@ -17,6 +17,7 @@ the operator of eq. (7) (agrees with 50 digits for N >= 5).
 """
 from __future__ import annotations
 
+import io
 import os
 
 import numpy as np
@@ -32,6 +33,9 @@ from gravalign.validation import check_choice
 #: what a static page shows in place of the live widgets
 STATIC_NOTE = ("*A live explorer is here in a running notebook (download this chapter as .ipynb): "
                "its sliders redraw from the library; this static page shows the precomputed explorers.*")
+
+#: resolution of a live explorer's figure, dots per inch (a screen's, not print's)
+PNG_DPI = 100
 
 #: cycle counts of the live Fig. 1 curves
 CONDITIONING_N = (5, 10, 20, 50, 100, 200, 500)
@@ -101,12 +105,17 @@ class LiveExplorer:
             The new figure.
         """
         import matplotlib.pyplot as plt
-        from IPython.display import display
+        from IPython.display import Image, display
         fig = self.draw(**self.values())
         plt.close(fig)                      # shown once, below, not again by the inline backend
+        # one PNG at screen resolution, laid out by the figure's own (constrained) layout: the
+        # inline backend's bbox_inches="tight" draws the figure twice (measured: 0.6 s against
+        # 0.2-0.4 s for one draw on this 2-core machine)
+        png = io.BytesIO()
+        fig.savefig(png, format="png", dpi=PNG_DPI)
         with self.output:
             self.output.clear_output(wait=True)
-            display(fig)
+            display(Image(data=png.getvalue(), format="png"))
         self.figure = fig
         return fig
 

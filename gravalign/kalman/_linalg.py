@@ -10,10 +10,11 @@ what every form raises when S is lost.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import solve_triangular
-from scipy.linalg.lapack import dgeqrf
+from scipy.linalg.lapack import dgeqrf, dsyevd
 
 from gravalign._discretisation import AnyModel, as_schedule
 from gravalign._precision import to_float
@@ -111,7 +112,23 @@ def _qr_r(X: np.ndarray) -> np.ndarray:
     qr, _tau, _work, info = dgeqrf(X)
     if info != 0:
         raise FilterBreakdown(f"QR factorisation failed (LAPACK info {info})")
-    return np.triu(qr[:n])
+    r = qr[:n]
+    r[_below_diagonal(n)] = 0.0          # as np.triu, without its per-call mask (a step's hot path)
+    return r
+
+
+@lru_cache(maxsize=None)
+def _below_diagonal(n: int) -> tuple:
+    """Indices of the strictly lower triangle of an (n, n) array."""
+    return np.tril_indices(n, -1)
+
+
+def _sym_eigvals(A: np.ndarray) -> np.ndarray:
+    """Ascending eigenvalues of a small symmetric float64 matrix (LAPACK dsyevd, no vectors)."""
+    w, _v, info = dsyevd(A, compute_v=0)
+    if info != 0:
+        raise FilterBreakdown(f"symmetric eigenvalue solver failed (LAPACK info {info})")
+    return w
 
 
 def _singular_S_message(form: str, k: int, h: float, rc: float) -> str:
@@ -167,5 +184,26 @@ def innovation_rcond(S: np.ndarray) -> float:
     d = np.sqrt(np.abs(np.diag(S)))
     if not np.all(d > 0):
         return 0.0
-    w = np.linalg.eigvalsh((S + S.T) / (2 * np.outer(d, d)))
+    w = _sym_eigvals((S + S.T) / (2 * np.outer(d, d)))
+    return float(w[0] / w[-1]) if w[-1] > 0 else 0.0
+
+
+def factor_rcond(Se: np.ndarray) -> float:
+    """:func:`innovation_rcond` of S = Se Se^T, from the factor (the square-root form's test).
+
+    Parameters
+    ----------
+    Se : (m, m) array
+        A factor of the innovation covariance, m and m/s.
+
+    Returns
+    -------
+    float
+        In [0, 1]; 0 for a singular S.
+    """
+    d = np.sqrt(np.einsum("ij,ij->i", Se, Se))          # sqrt(diag S): the rows' norms
+    if not np.all(d > 0):
+        return 0.0
+    T = Se / d[:, None]
+    w = _sym_eigvals(T @ T.T)
     return float(w[0] / w[-1]) if w[-1] > 0 else 0.0

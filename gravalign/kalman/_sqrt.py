@@ -15,7 +15,7 @@ from gravalign.kalman._linalg import (
     _qr_r,
     _singular_S_message,
     _sqrt_gain,
-    innovation_rcond,
+    factor_rcond,
     psd_factor,
 )
 from gravalign.kalman._result import FilterRun
@@ -74,7 +74,7 @@ def _run_sqrt(sch, segs, seq, P0, steps: int, keep: bool, health: bool, on_failu
         A[m:, r:] = S
         L = _qr_r(A.T).T
         Se, Kb, S = L[:m, :m], L[m:, :m], L[m:, m:]
-        rc = innovation_rcond(Se @ Se.T)
+        rc = factor_rcond(Se)
         if not rc > S_RCOND_MIN:
             if on_failure == "raise":
                 raise FilterBreakdown(_singular_S_message(form, k, sch.h, rc))
