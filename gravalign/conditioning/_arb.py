@@ -15,6 +15,7 @@ import numpy as np
 
 from gravalign._arb import arb_context, arb_mat_lg_rel_width_bound, to_arb_mat
 from gravalign._discretisation import discretise
+from gravalign._lapack import sym_eigvals
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import Precision
@@ -66,7 +67,7 @@ def _normalise(G, n):
 
 def _mid_float(M, n) -> np.ndarray:
     """Midpoints of an arb_mat as float64 (each entry rounded once)."""
-    return np.array(M.tolist(), dtype=float)          # float(ball) rounds its midpoint: the same values
+    return np.array(M.entries(), dtype=float).reshape(n, n)   # float(ball) rounds its midpoint
 
 
 def _lg_mu_pair(G, n, dps, Gi=None) -> tuple[float, float]:
@@ -90,7 +91,7 @@ def _lg_mu_pair(G, n, dps, Gi=None) -> tuple[float, float]:
     d = np.sqrt(np.diag(Gf))
     out = []
     for A, B in ((Gf, Gif), (Gf / np.outer(d, d), Gif * np.outer(d, d))):
-        lam, lam_inv = np.linalg.eigvalsh(A)[-1], np.linalg.eigvalsh(B)[-1]
+        lam, lam_inv = sym_eigvals(A)[-1], sym_eigvals(B)[-1]
         lg = 0.5 * (math.log10(lam) + math.log10(lam_inv)) if lam > 0 and lam_inv > 0 else math.inf
         out.append(math.inf if lg > dps else lg)
     return out[0], out[1]

@@ -14,9 +14,10 @@ from functools import lru_cache
 
 import numpy as np
 from scipy.linalg import solve_triangular
-from scipy.linalg.lapack import dgeqrf, dsyevd
+from scipy.linalg.lapack import dgeqrf
 
 from gravalign._discretisation import AnyModel, as_schedule
+from gravalign._lapack import sym_eigvals
 from gravalign._precision import to_float
 from gravalign.validation import check_real_array
 
@@ -123,13 +124,6 @@ def _below_diagonal(n: int) -> tuple:
     return np.tril_indices(n, -1)
 
 
-def _sym_eigvals(A: np.ndarray) -> np.ndarray:
-    """Ascending eigenvalues of a small symmetric float64 matrix (LAPACK dsyevd, no vectors)."""
-    w, _v, info = dsyevd(A, compute_v=0)
-    if info != 0:
-        raise FilterBreakdown(f"symmetric eigenvalue solver failed (LAPACK info {info})")
-    return w
-
 
 def _singular_S_message(form: str, k: int, h: float, rc: float) -> str:
     return (f"{form} form: innovation covariance S singular to float64 precision at cycle {k} (t = {k * h:g} s; "
@@ -184,7 +178,7 @@ def innovation_rcond(S: np.ndarray) -> float:
     d = np.sqrt(np.abs(np.diag(S)))
     if not np.all(d > 0):
         return 0.0
-    w = _sym_eigvals((S + S.T) / (2 * np.outer(d, d)))
+    w = sym_eigvals((S + S.T) / (2 * np.outer(d, d)))
     return float(w[0] / w[-1]) if w[-1] > 0 else 0.0
 
 
@@ -205,5 +199,5 @@ def factor_rcond(Se: np.ndarray) -> float:
     if not np.all(d > 0):
         return 0.0
     T = Se / d[:, None]
-    w = _sym_eigvals(T @ T.T)
+    w = sym_eigvals(T @ T.T)
     return float(w[0] / w[-1]) if w[-1] > 0 else 0.0
