@@ -4,7 +4,7 @@ The times (Run All <= 60 s, a move <= 1 s, issue #17) are targets of ``bench/liv
 not assertions here: a loaded machine must not fail a correct program.
 
 Uses ``bench/live_notebook.py`` (which also times several moves).  Skipped without Chromium or
-JupyterLab.  The chapter's heavy results come from the book build's store
+JupyterLab outside CI; in CI (``CI`` set) their absence fails.  The chapter's heavy results come from the book build's store
 (:mod:`gravalign.lessons.memo`) when the book was built first, as the test session does.
 """
 import importlib.util
@@ -33,7 +33,9 @@ def test_conditioning_chapter_live(request):
         pytest.skip(f"{CHROMIUM} not found: `apt-get install chromium`")
     bench = _bench()
     if importlib.util.find_spec("jupyterlab") is None:
-        pytest.skip("JupyterLab is not installed (the README's notebook command installs it)")
+        if os.environ.get("CI"):
+            pytest.fail("JupyterLab is not installed (requirements.txt pins it)")
+        pytest.skip("JupyterLab is not installed (requirements.txt pins it)")
     if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
         request.getfixturevalue("book_build")           # the build stores the heavy results
     label, values = bench.MOVES["conditioning"]
