@@ -61,8 +61,31 @@ def test_conditioning_explorer_redraws_for_a_new_step():
 
 def test_unknown_control_is_an_error():
     ex = widgets.live_conditioning_explorer()
-    with pytest.raises(KeyError, match="controls are"):
+    with pytest.raises(ValueError, match="no control 'sigma'; controls are h, latitude, variant"):
         ex.set(sigma=1.0)
+
+
+@pytest.mark.parametrize("values, match", [
+    ({"h": 5000.0}, r"h must lie in \[10(\.0)?, 500(\.0)?\], got 5000"),          # a slider would clamp it to 500
+    ({"latitude": "45"}, "latitude"),
+    ({"latitude": float("nan")}, "latitude"),
+    ({"variant": "printed"}, "variant must be one of 'paper', 'derived'"),
+    ({"latitude": 30.0, "h": -1.0}, "h must lie"),           # nothing is set when one value is refused
+])
+def test_a_bad_value_is_refused_not_clamped(values, match):
+    ex = widgets.live_conditioning_explorer()
+    before = ex.values()
+    with pytest.raises(ValueError, match=match):
+        ex.set(**values)
+    assert ex.values() == before
+
+
+def test_log_slider_range_is_in_values_not_exponents():
+    ex = widgets.live_sigma_explorer()
+    with pytest.raises(ValueError, match="sigma_q must lie"):
+        ex.set(sigma_q=100.0)                                  # the slider spans 1e-3 .. 10 m
+    with pytest.raises(ValueError, match="grade must be one of"):
+        ex.set(grade="consumer-ish")
 
 
 def test_static_book_shows_a_note_not_widgets(monkeypatch):

@@ -28,7 +28,7 @@ from gravalign.budget import steps_for_hours
 from gravalign.conditioning import float64_condition
 from gravalign.figures import style
 from gravalign.gridmap import one_blas_thread
-from gravalign.validation import check_choice
+from gravalign.validation import check_choice, check_range
 
 #: what a static page shows in place of the live widgets
 STATIC_NOTE = ("*A live explorer is here in a running notebook (download this chapter as .ipynb): "
@@ -134,13 +134,31 @@ class LiveExplorer:
         -------
         matplotlib.figure.Figure or None
             The figure drawn last.
+
+        Raises
+        ------
+        ValueError
+            An unknown control, or a value outside its control's range or options (checked
+            for every control before any is set).
         """
-        unknown = set(values) - set(self.controls)
-        if unknown:
-            raise KeyError(f"no control {sorted(unknown)}; controls are {sorted(self.controls)}")
-        for k, v in values.items():
+        checked = {k: self._check(k, v) for k, v in values.items()}   # all first: nothing set on a refusal
+        for k, v in checked.items():
             self.controls[k].value = v      # the observer redraws when the value changes
         return self.figure
+
+    def _check(self, name, value):
+        """``value`` for control ``name``, or ValueError: a slider would clamp it silently."""
+        if name not in self.controls:
+            raise ValueError(f"no control {name!r}; controls are {', '.join(sorted(self.controls))}")
+        w = self.controls[name]
+        if hasattr(w, "options"):                          # a dropdown: one of its option values
+            allowed = [o[1] if isinstance(o, tuple) else o for o in w.options]
+            return check_choice(name, value, allowed)
+        if hasattr(w, "base"):                             # a log slider: min, max are exponents
+            lo, hi = w.base ** w.min, w.base ** w.max
+        else:
+            lo, hi = w.min, w.max
+        return check_range(name, value, lo, hi)
 
     def _ipython_display_(self):
         from IPython.display import Markdown, display
