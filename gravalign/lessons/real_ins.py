@@ -3,7 +3,8 @@
 The chapter's first cell is one call, :func:`start`: the flow-map check, the design sweeps, the
 nonlinear-truth runs and the inu comparison go to the process pool the whole session shares
 (:func:`gravalign.gridmap.shared_pool`, both cores) while the chapter reads on; each section then
-collects what it needs by name.
+collects what it needs by name.  Every job goes through :func:`gravalign.lessons.memo.memo`: the
+book's build computes and stores it, a live notebook of the same library loads it.
 """
 from __future__ import annotations
 
@@ -12,6 +13,7 @@ from dataclasses import dataclass, field
 from gravalign._params import Experiment
 from gravalign._prior import Prior
 from gravalign.gridmap import shared_pool
+from gravalign.lessons.memo import memo
 from gravalign.realins import (
     CONFIGS,
     TRUTH_CASES,
@@ -76,8 +78,9 @@ class Studies:
         return {lab: self.result(lab) for lab, *_ in TRUTH_CASES}
 
     def aid_table(self, **kw):
-        """:func:`gravalign.realins.aid_table` of :attr:`exp` on the shared pool (keywords passed on)."""
-        return aid_table(self.exp, executor=shared_pool(), **kw)
+        """:func:`gravalign.realins.aid_table` of :attr:`exp` on the shared pool (keywords passed
+        on), through :func:`gravalign.lessons.memo.memo`."""
+        return memo(aid_table, self.exp, executor=shared_pool(), **kw)
 
 
 def start(exp: Experiment | None = None) -> Studies:
@@ -94,14 +97,18 @@ def start(exp: Experiment | None = None) -> Studies:
     """
     exp = exp or Experiment.paper()
     pool = shared_pool()
-    jobs = {"realisability": pool.submit(realisability, exp), "attitude": pool.submit(design_sweep, exp),
-            "dwell": pool.submit(dwell_sweep, exp), "peer": pool.submit(inu_comparison, 2.0, height_aided=True)}
-    jobs.update({lab: pool.submit(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
-    jobs.update({"sensitivity": pool.submit(sensitivity, exp), "prior_echo": pool.submit(prior_echo, exp),
-                 "design_z180": pool.submit(solve_attitude_sigma, exp, rotation="z180:30min"),
-                 "design_fixed": pool.submit(solve_attitude_sigma, exp, rotation=None),
-                 "divergence": pool.submit(inu_simulator_divergence),
-                 "tide_z180": pool.submit(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
+
+    def job(fn, *args, **kwargs):          # stored by the build, loaded by a live notebook (lessons.memo)
+        return pool.submit(memo, fn, *args, **kwargs)
+
+    jobs = {"realisability": job(realisability, exp), "attitude": job(design_sweep, exp),
+            "dwell": job(dwell_sweep, exp), "peer": job(inu_comparison, 2.0, height_aided=True)}
+    jobs.update({lab: job(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
+    jobs.update({"sensitivity": job(sensitivity, exp), "prior_echo": job(prior_echo, exp),
+                 "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
+                 "design_fixed": job(solve_attitude_sigma, exp, rotation=None),
+                 "divergence": job(inu_simulator_divergence),
+                 "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)
 
 
