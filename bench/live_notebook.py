@@ -4,7 +4,7 @@ Run on demand: ``python bench/live_notebook.py [chapter] [--moves K]`` (default:
 conditioning chapter, 5 moves).  Starts JupyterLab on 127.0.0.1 with the repository's settings
 (``JUPYTER_CONFIG_PATH=.jupyter``: a chapter opens as a notebook), opens ``book/<chapter>.md``,
 runs all cells (menu Run > Run All Cells) and times it until every code cell has its execution
-count; then types new values into the first live slider's readout, one at a time, and times each
+count; then types new values into two live sliders' readouts, one at a time, and times each
 from the Enter key to the new figure in the explorer's output.  Prints the run time and the
 median and worst move.  Targets (issue #17): run <= 60 s, move <= 1 s median.
 
@@ -29,9 +29,10 @@ ARGS = ["--no-sandbox", "--disable-gpu", "--no-first-run", "--disable-background
         "--disable-component-update", "--disable-sync"]
 JUPYTER = pathlib.Path(sys.executable).with_name("jupyter")
 
-#: the slider moved and the values typed into its readout, per chapter
-MOVES = {"conditioning": ("h [s]", (200, 50, 300, 20, 150, 400, 80)),
-         "kalman": ("T [h]", (12, 6, 30, 3, 18, 9, 40))}
+#: per chapter, the sliders moved and the values typed into each one's readout (the latitude
+#: too: a new setting, not only a horizon the explorer can slice from a longer run)
+MOVES = {"conditioning": (("h [s]", (200, 50, 300, 20, 150, 400, 80)), ("φ [deg]", (30, 60, 0, 75, 15))),
+         "kalman": (("T [h]", (12, 6, 30, 3, 18, 9, 40)), ("φ [deg]", (30, 60, 0, 75, 15)))}
 
 
 def _free_port() -> int:
@@ -161,19 +162,21 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if not (ROOT / "book" / f"{a.chapter}.md").is_file():
         ap.error(f"chapter must be a file book/<chapter>.md, got {a.chapter!r}")
-    label, values = MOVES.get(a.chapter, (None, ()))
     with live_session(a.chapter) as (page, seconds):
         errors = page.evaluate(_ERRORS)
         print(f"{a.chapter}: Run All {seconds:.1f} s (target <= 60 s); stderr outputs: {errors}")
-        if label is None:
-            return
-        times = []
-        for v in values[:a.moves]:
-            dt = move(page, label, v)
-            times.append(dt)
-            print(f"  {label} -> {v}: new figure after {dt:.2f} s")
-        print(f"move to new figure: median {statistics.median(times):.2f} s, worst {max(times):.2f} s "
-              f"(target <= 1 s median)")
+        every = []
+        for label, values in MOVES.get(a.chapter, ()):
+            times = []
+            for v in values[:a.moves]:
+                dt = move(page, label, v)
+                times.append(dt)
+                print(f"  {label} -> {v}: new figure after {dt:.2f} s")
+            every += times
+            print(f"  {label}: median {statistics.median(times):.2f} s, worst {max(times):.2f} s")
+        if every:
+            print(f"move to new figure, all controls: median {statistics.median(every):.2f} s, "
+                  f"worst {max(every):.2f} s (target <= 1 s median)")
 
 
 if __name__ == "__main__":

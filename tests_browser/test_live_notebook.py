@@ -38,7 +38,7 @@ def test_conditioning_chapter_live(request):
         pytest.skip("JupyterLab is not installed (requirements.txt pins it)")
     if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
         request.getfixturevalue("book_build")           # the build stores the heavy results
-    label, values = bench.MOVES["conditioning"]
+    label, values = bench.MOVES["conditioning"][0]
     with bench.live_session("conditioning") as (page, seconds):
         print(f"Run All: {seconds:.1f} s")
         tracebacks = page.evaluate("document.querySelectorAll('.jp-Notebook [data-mime-type="
