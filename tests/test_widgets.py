@@ -33,8 +33,12 @@ def test_sigma_explorer_redraws_the_run_for_the_new_value():
     assert len(lines) == 3
     for i, ln in zip((1, 2, 3), lines):
         j = dm.state_names.index(f"g{i}")
-        np.testing.assert_allclose(ln.get_xdata(), run.t[1:] / 3600, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(ln.get_ydata(), run.sigma[1:, j], rtol=1e-12, atol=0)
+        # the figure draws log-spaced steps of the run: first and last step, increasing, each
+        # sigma the run's value at its step
+        k = np.rint(np.asarray(ln.get_xdata()) * 3600 / exp.h).astype(int)
+        assert k[0] == 1 and k[-1] == 360 and np.all(np.diff(k) > 0)
+        np.testing.assert_allclose(ln.get_xdata(), run.t[k] / 3600, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(ln.get_ydata(), run.sigma[k, j], rtol=1e-12, atol=0)
     assert "30" in fig.axes[0].get_title()
 
 

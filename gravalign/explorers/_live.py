@@ -37,6 +37,9 @@ STATIC_NOTE = ("*A live explorer is here in a running notebook (download this ch
 #: resolution of a live explorer's figure, dots per inch (a screen's, not print's)
 PNG_DPI = 100
 
+#: samples per curve of the live sigma figure (log-spaced in time; the first and last step kept)
+LIVE_POINTS = 600
+
 #: cycle counts of the live Fig. 1 curves
 CONDITIONING_N = (5, 10, 20, 50, 100, 200, 500)
 
@@ -77,6 +80,7 @@ class LiveExplorer:
 
         one_blas_thread()
         self.draw, self.controls, self.figure = draw, dict(controls), None
+        self._places = None                  # the axes' places of the first figure (see redraw)
         self.output = W.Output()
         for w in self.controls.values():
             if hasattr(w, "continuous_update"):     # sliders: one redraw on release, never one per step
@@ -108,11 +112,18 @@ class LiveExplorer:
         from IPython.display import Image, display
         fig = self.draw(**self.values())
         plt.close(fig)                      # shown once, below, not again by the inline backend
-        # one PNG at screen resolution, laid out by the figure's own (constrained) layout: the
-        # inline backend's bbox_inches="tight" draws the figure twice (measured: 0.6 s against
-        # 0.2-0.4 s for one draw on this 2-core machine)
+        # The first figure is laid out by its own (constrained) layout; later ones reuse its
+        # axes' places: the layout measures every tick label of the log axes and costs about as
+        # much as the drawing itself (measured: 0.75 of 1.8 s under load).  One PNG at screen
+        # resolution: the inline backend's bbox_inches="tight" would draw the figure twice.
+        if self._places is not None and len(self._places) == len(fig.axes):
+            fig.set_layout_engine("none")
+            for ax, place in zip(fig.axes, self._places):
+                ax.set_position(place)
         png = io.BytesIO()
         fig.savefig(png, format="png", dpi=PNG_DPI)
+        if self._places is None:
+            self._places = [ax.get_position() for ax in fig.axes]
         with self.output:
             self.output.clear_output(wait=True)
             display(Image(data=png.getvalue(), format="png"))
@@ -196,7 +207,11 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
     steps = steps_for_hours(hours, h)
     t, sigma, names = _sigma_run(exp, steps)
-    return ga.figures.fig_sigmas(t, sigma, names, "g", exp)
+    # on log axes the steps crowd to the right: LIVE_POINTS log-spaced ones (and the last) draw
+    # the same picture at screen resolution for a fraction of the cost
+    keep = np.unique(np.rint(np.logspace(0, np.log10(steps), LIVE_POINTS)).astype(int)) if steps > 1 else [1]
+    keep = np.r_[0, keep]
+    return ga.figures.fig_sigmas(t[keep], sigma[keep], names, "g", exp)
 
 
 #: covariance runs of the live sigma explorer: (Experiment, steps) -> (t, sigma, state names)
