@@ -4,6 +4,9 @@ certification it replaced (every radius read in Python, gravalign._arb.arb_mat_l
 against the naive reference (gravalign.naive: a fresh mpmath SVD of the stacked operator per N,
 timed at a few N and extrapolated linearly in N), all measured in this run on this machine.
 Run on demand; prints, asserts nothing (issue #18: no slower than the previous release).
+
+``python bench/fig1.py --instructions`` counts instructions instead (valgrind's callgrind, about
+10 minutes): a count does not move with the machine's load, where the times above move by 15 %.
 """
 import math
 import os
@@ -70,5 +73,47 @@ def main(repeat=2):
     print(f"  the three Arb computations give identical curves: {same}")
 
 
+_COUNTED = """
+import sys
+sys.path[:0] = {paths!r}
+import gravalign as ga
+from gravalign.conditioning import condition_curve
+from fig1_previous import previous_condition_curve
+exp = ga.Experiment.paper()
+Ns = list(range(2, {N} + 1))
+if {who!r} == "library":
+    condition_curve(exp, N=Ns)
+else:
+    previous_condition_curve(exp, Ns)
+"""
+
+
+def instructions(who: str, N: int) -> int:
+    """Instructions executed by one process computing Fig. 1 up to N (valgrind's callgrind:
+    a count, not a time, the same whatever else the machine does)."""
+    import re
+    import subprocess
+    here = os.path.dirname(os.path.abspath(__file__))
+    code = _COUNTED.format(paths=[here, os.path.dirname(here)], N=N, who=who)
+    out = subprocess.run(["valgrind", "--tool=callgrind", "--callgrind-out-file=/dev/null", sys.executable,
+                          "-c", code], capture_output=True, text=True, check=True).stderr
+    return int(re.search(r"Collected : (\d+)", out).group(1))
+
+
+def main_instructions(n1=150, n2=450):
+    """Instructions per cycle N in (n1, n2] of each algorithm: the difference of two whole runs, so
+    that imports, the library's time calibration and set-up cancel."""
+    per = {}
+    for who in ("library", "previous"):
+        a, b = instructions(who, n1), instructions(who, n2)
+        per[who] = (b - a) / (n2 - n1)
+        print(f"  {who:<9s}: {per[who] / 1e6:8.2f} M instructions per N (N = {n1 + 1}..{n2})", flush=True)
+    print(f"  library / previous = {per['library'] / per['previous']:.3f} (instructions; < 1: fewer)")
+
+
 if __name__ == "__main__":
-    main()
+    if "--instructions" in sys.argv[1:]:
+        print("Fig. 1, both curves, 50 digits, counted by valgrind --tool=callgrind:")
+        main_instructions()
+    else:
+        main()
