@@ -114,13 +114,7 @@ def test_tables_fit_the_column_at_1280px(server, browser, page_path):
             assert t["sticky"] == "sticky", f"{page_path}: wide table {t['k']}: first column not fixed"
 
 
-# the real-INS chapter's body belongs to another change (its truth table lists "δq, δv" pairs)
-_KNOWN = {"book/real_ins.html": "realins_truth's table holds pairs of numbers per cell ('1, 1')",
-          "book/observability.html": "minor_table lists the set of zeros of a minor in one cell ('-90°, 90°')"}
-
-
-@pytest.mark.parametrize("page_path", [pytest.param(p, marks=pytest.mark.xfail(reason=_KNOWN[p], strict=True))
-                                       if p in _KNOWN else p for p in PAGES])
+@pytest.mark.parametrize("page_path", PAGES)
 def test_numeric_cells_hold_one_number(server, browser, page_path):
     ctx, page = _page(browser, f"{server}/{page_path}")
     tables = page.evaluate(_TABLES)

@@ -86,7 +86,8 @@ def minor_table(variants=VARIANT_NAMES, dims=(3, 2)) -> Table:
     Returns
     -------
     Table
-        Generic rank, a maximal minor, its zeros (deg).
+        Generic rank, a maximal minor, and where it vanishes: at the poles, at the equator,
+        elsewhere (deg).
     """
     rows = []
     for var in variants:
@@ -95,5 +96,11 @@ def minor_table(variants=VARIANT_NAMES, dims=(3, 2)) -> Table:
             tr = r["trig"]
             form = (f"$K\\,\\sin^{{{tr['sin_power']}}}\\varphi\\,\\cos^{{{tr['cos_power']}}}\\varphi$, "
                     f"$K = {tr['constant']}$" if tr else "factors: " + ", ".join(f"`{f}`^{e}" for f, e in r["factors"]))
-            rows.append((f"`{var}`", f"{d}D", str(r["rank"]), form, ", ".join(f"{z:g}°" for z in r["zeros_deg"])))
-    return Table(("variant", "dims", "generic rank", "a maximal minor", "its zeros in [−90°, 90°]"), rows)
+            zeros = [float(z) for z in r["zeros_deg"]]
+            poles = any(abs(abs(z) - 90.0) < 1e-9 for z in zeros)
+            equator = any(abs(z) < 1e-9 for z in zeros)
+            other = [z for z in zeros if abs(abs(z) - 90.0) >= 1e-9 and abs(z) >= 1e-9]
+            rows.append((f"`{var}`", f"{d}D", str(r["rank"]), form, "yes" if poles else "no",
+                         "yes" if equator else "no", "; ".join(f"{z:g}°" for z in other) or "none"))
+    return Table(("variant", "dims", "generic rank", "a maximal minor", "zero at the poles (±90°)",
+                  "zero at the equator (0°)", "other zeros in (−90°, 90°)"), rows)

@@ -114,12 +114,13 @@ class PeerComparison:
         Returns
         -------
         str
-            A Markdown table.
+            A Markdown table: per variant, one column for δq and one for δv (one number per cell).
         """
         vs = list(next(iter(self.rel_error.values())))
-        out = ["| error injected | " + " | ".join(f"`{v}`: δq, δv" for v in vs) + " |", "|" + "---|" * (len(vs) + 1)]
+        out = ["| error injected | " + " | ".join(f"`{v}` δq | `{v}` δv" for v in vs) + " |",
+               "|" + "---|" * (2 * len(vs) + 1)]
         for c in self.cases:
-            out.append(f"| {c} | " + " | ".join(f"{self.rel_error[c][v]:.2g}, {self.rel_error_v[c][v]:.2g}" for v in vs)
+            out.append(f"| {c} | " + " | ".join(f"{self.rel_error[c][v]:.2g} | {self.rel_error_v[c][v]:.2g}" for v in vs)
                        + " |")
         return "\n".join(out)
 
