@@ -26,7 +26,7 @@ from gravalign._arb import arb_context, arb_mat_mid, to_arb_mat
 from gravalign._model import ContinuousModel, continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import Precision
-from gravalign.validation import check_count, check_positive
+from gravalign.validation import RANGES, check_count, check_instance, check_range, check_real_array
 
 
 @dataclass(frozen=True)
@@ -188,6 +188,11 @@ def as_schedule(model: AnyModel) -> ModelSchedule:
 
 def expm(A: np.ndarray, precision: Precision) -> np.ndarray:
     """Matrix exponential in the given precision (float64: scipy; else Arb midpoints)."""
+    check_instance("precision", precision, Precision, "a Precision (e.g. Precision(50))")
+    if not (isinstance(A, np.ndarray) and A.dtype == object):
+        A = check_real_array("A", A)
+    if A.ndim != 2 or A.shape[0] != A.shape[1] or not A.size:
+        raise ValueError(f"A must be a non-empty square matrix, got shape {A.shape}")
     if precision.is_float:
         return scipy.linalg.expm(np.asarray(A, dtype=float))
     with arb_context(precision.dps):
@@ -207,7 +212,8 @@ def discretise(model: ContinuousModel, h: float) -> DiscreteModel:
     -------
     DiscreteModel
     """
-    h = check_positive("h", h)
+    check_instance("model", model, ContinuousModel, "a ContinuousModel (continuous_model(exp))")
+    h = check_range("h", h, *RANGES["h"])
     prec = model.precision
     n = model.n
     with prec.context():
@@ -240,7 +246,14 @@ def noise_factor(F, Gw, h: float, nodes: int = 8) -> np.ndarray:
     flipped from dwell to dwell the filter amplifies them to 4e-5 relative in sigma(f3) over a
     day, against 4e-12 with this factor (chapter "Can a real INS weigh the Earth?").
     """
-    F, Gw = np.asarray(F, dtype=float), np.asarray(Gw, dtype=float)
+    F = check_real_array("F", F)
+    if F.ndim != 2 or F.shape[0] != F.shape[1]:
+        raise ValueError(f"F must be a square matrix (n, n), got shape {F.shape}")
+    Gw = check_real_array("Gw", Gw)
+    if Gw.ndim != 2 or Gw.shape[0] != F.shape[0]:
+        raise ValueError(f"Gw must have shape (n, m) = ({F.shape[0]}, m) like F, got {Gw.shape}")
+    h = check_range("h", h, *RANGES["h"])
+    nodes = check_count("nodes", nodes, minimum=1, maximum=100)
     rho = float(np.max(np.abs(np.linalg.eigvals(F)))) if F.size else 0.0
     pieces = max(1, int(np.ceil(h * rho / 0.5)))
     x, w = np.polynomial.legendre.leggauss(nodes)

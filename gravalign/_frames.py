@@ -15,8 +15,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._precision import FLOAT64, Precision
+from gravalign.validation import check_instance
 
 STATE_NAMES_3D = tuple(f"{b}{i}" for b in ("dq", "dp", "beta", "g", "v", "f") for i in (1, 2, 3))
 MEAS_NAMES_3D = ("Jq1", "Jq2", "Jq3", "Jp1", "Jp2", "Jp3")
@@ -80,6 +81,13 @@ def skew(a) -> np.ndarray:
     (3, 3) array
         Of the dtype of ``a``.
     """
+    if isinstance(a, (str, bytes, set, frozenset, dict)) or not hasattr(a, "__len__") or len(a) != 3:
+        raise ValueError(f"a must be a 3-vector (list, tuple or array of 3 numbers), got {a!r:.60}")
+    for i, v in enumerate(a):
+        if v is None or isinstance(v, (bool, np.bool_, str, bytes, complex, np.complexfloating, list, tuple)):
+            raise ValueError(f"a[{i}] must be a real number, got {v!r:.40}")
+        if isinstance(v, (float, np.floating)) and not np.isfinite(v):
+            raise ValueError(f"a[{i}] must be finite, got {v!r}")
     a1, a2, a3 = a
     z = a1 * 0
     return np.array([[z, -a3, a2], [a3, z, -a1], [-a2, a1, z]], dtype=np.asarray(a).dtype)
@@ -102,6 +110,8 @@ def fixed_base_vectors(exp: Experiment, prec: Precision = FLOAT64):
     w, q, p : (3,) arrays
         rad/s, m, m/s.
     """
+    check_experiment(exp)
+    check_instance("prec", prec, Precision, "a Precision (e.g. Precision(50))")
     c, s = prec.cos_sin_deg(exp.site.latitude)
     u = prec.num(exp.site.earth_rate)
     R = prec.num(exp.site.radius)

@@ -41,7 +41,7 @@ from gravalign._frames import (
     skew,
 )
 from gravalign._params import Experiment, check_experiment
-from gravalign._precision import Precision
+from gravalign._precision import Precision, as_precision
 from gravalign._variants import Variant, get_variant
 from gravalign.aids import aid_rows, check_aids
 from gravalign.imu_errors import ImuErrors, extend_model
@@ -144,7 +144,7 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
     ContinuousModel
     """
     check_experiment(exp)
-    prec = precision if isinstance(precision, Precision) else Precision(precision)
+    prec = as_precision(precision)
     var = get_variant(variant if variant is not None else exp.variant)
     dims = exp.dims if dims is None else dims
     if dims not in (2, 3):

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 import mpmath
 import numpy as np
 
-from gravalign.validation import check_digits
+from gravalign.validation import check_count, check_digits, check_instance, check_real_array
 
 
 @dataclass(frozen=True)
@@ -172,7 +172,9 @@ def working_digits(dps: int, extra: int = 0) -> int:
     >>> working_digits(50)
     120
     """
-    return 2 * int(dps) + 20 + int(extra)
+    dps = check_digits("dps", dps, maximum=WORK_DIGITS_MAX)
+    extra = check_count("extra", extra, minimum=0, maximum=10 * WORK_DIGITS_MAX)
+    return 2 * dps + 20 + extra
 
 
 def to_float(a) -> np.ndarray:
@@ -188,6 +190,8 @@ def to_float(a) -> np.ndarray:
     """
     if isinstance(a, mpmath.matrix):
         a = from_mp_matrix(a)
+    if not (isinstance(a, np.ndarray) and a.dtype == object):
+        return check_real_array("a", a)
     return np.asarray(np.vectorize(float, otypes=[float])(np.asarray(a, dtype=object)), dtype=float) \
         if np.asarray(a).dtype == object else np.asarray(a, dtype=float)
 
@@ -203,7 +207,10 @@ def to_mp_matrix(a: np.ndarray) -> mpmath.matrix:
     -------
     mpmath.matrix, (r, c)
     """
-    a = np.asarray(a)
+    if not (isinstance(a, np.ndarray) and a.dtype == object and a.ndim == 2):
+        a = check_real_array("a", a)
+        if a.ndim != 2 or not a.size:
+            raise ValueError(f"a must be a non-empty 2-D array (r, c), got shape {a.shape}")
     return mpmath.matrix([[x if isinstance(x, mpmath.mpf) else mpmath.mpf(x) for x in row] for row in a])
 
 
@@ -218,6 +225,7 @@ def from_mp_matrix(m: mpmath.matrix) -> np.ndarray:
     -------
     (r, c) object array
     """
+    check_instance("m", m, mpmath.matrix, "an mpmath.matrix")
     out = np.empty((m.rows, m.cols), dtype=object)
     for i in range(m.rows):
         for j in range(m.cols):
@@ -319,7 +327,19 @@ def pythagorean_latitude(a: int, b: int) -> float:
     >>> round(pythagorean_latitude(4, 3), 6)
     36.869898
     """
+    a = check_count("a", a, minimum=-10 ** 9, maximum=10 ** 9)
+    b = check_count("b", b, minimum=-10 ** 9, maximum=10 ** 9)
     c = math.isqrt(a * a + b * b)
     if c * c != a * a + b * b:
-        raise ValueError(f"({a}, {b}) is not a Pythagorean pair")
+        raise ValueError(f"(a, b) = ({a}, {b}) is not a Pythagorean pair (a^2 + b^2 must be a square)")
     return math.degrees(math.atan2(b, a))
+
+
+def as_precision(precision, name: str = "precision") -> Precision:
+    """``precision`` as a :class:`Precision`: a Precision, None (float64) or a number of digits
+    in [16, 20 000]; anything else is a ``ValueError`` naming ``name``."""
+    if isinstance(precision, Precision):
+        return precision
+    if precision is None:
+        return FLOAT64
+    return Precision(check_digits(name, precision, maximum=WORK_DIGITS_MAX))

@@ -16,6 +16,7 @@ __all__ = [
     "check_finite", "check_positive", "check_nonnegative", "check_range", "check_digits", "check_count",
     "check_choice", "check_seed",
     "check_real_array", "check_counts", "check_flag", "check_names",
+    "check_instance", "check_choices", "check_reals",
     "RANGES", "DPS_MAX",
 ]
 
@@ -419,3 +420,102 @@ def check_names(name: str, names) -> tuple:
         if not isinstance(nm, str):
             raise ValueError(f"{name}[{i}] must be a string, got {nm!r:.40}")
     return out
+
+
+def check_instance(name: str, x, types, what: str = ""):
+    """``x`` if it is an instance of ``types``; else a ``ValueError`` naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    x : object
+    types : type or tuple of types
+    what : str
+        How the message writes the expected kind (default: the types' names).
+
+    Returns
+    -------
+    object
+        ``x``.
+
+    Examples
+    --------
+    >>> check_instance("n", "3", int, "an int")
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an int, got str '3'
+    """
+    if not isinstance(x, types) or isinstance(x, (bool, np.bool_)) and bool not in (
+            types if isinstance(types, tuple) else (types,)):
+        if not what:
+            ts = types if isinstance(types, tuple) else (types,)
+            what = "a " + " or ".join(t.__name__ for t in ts)
+        raise ValueError(f"{name} must be {what}, got {type(x).__name__} {x!r:.60}")
+    return x
+
+
+def check_choices(name: str, xs, choices, minimum: int = 1) -> tuple:
+    """An ordered sequence whose every entry is one of ``choices`` (checked as ``name[i]``);
+    a single string, a set or a non-sequence is refused.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    xs : sequence of str
+    choices : sequence of str
+    minimum : int
+        Fewest entries.
+
+    Returns
+    -------
+    tuple of str
+    """
+    if isinstance(xs, (str, bytes)):
+        raise ValueError(f"{name} must be a sequence of names (one of {', '.join(map(repr, choices))}), "
+                         f"got the string {xs!r}")
+    out = check_names(name, xs)
+    if len(out) < minimum:
+        raise ValueError(f"{name} must hold at least {minimum} of {', '.join(map(repr, choices))}, got none")
+    for i, x in enumerate(out):
+        check_choice(f"{name}[{i}]", x, choices)
+    return out
+
+
+def check_reals(name: str, xs, lo: float = -math.inf, hi: float = math.inf, minimum: int = 1) -> tuple:
+    """A non-empty ordered sequence of real numbers (list, tuple, 1-D array), each finite and in
+    ``[lo, hi]`` (checked as ``name[i]``); a string, a set or a single number is refused.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    xs : sequence of real numbers
+    lo, hi : float
+        Inclusive bounds of every entry.
+    minimum : int
+        Fewest entries.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> check_reals("latitudes", [0, 45.0])
+    (0.0, 45.0)
+    """
+    if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
+            (isinstance(xs, np.ndarray) and xs.ndim != 1):
+        raise ValueError(f"{name} must be a sequence of real numbers (list, tuple or 1-D array), "
+                         f"got {type(xs).__name__} {xs!r:.60}")
+    if len(xs) < minimum:
+        raise ValueError(f"{name} must hold at least {minimum} number(s), got {len(xs)}")
+    out = []
+    for i, x in enumerate(xs):
+        v = _as_float(f"{name}[{i}]", x)
+        if not lo <= v <= hi:
+            raise ValueError(f"{name}[{i}] must lie in [{lo:g}, {hi:g}], got {v!r}")
+        out.append(v)
+    return tuple(out)
