@@ -60,13 +60,13 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign.aids import AID_KINDS, check_aids
 from gravalign.budget import check_budget
 from gravalign.gravity import normal_field
 from gravalign.imu_errors import ImuTruth, turn_between
 from gravalign.simulation._sensor_errors import SensorErrors, _vec3
-from gravalign.validation import check_finite, check_positive, check_seed
+from gravalign.validation import check_choice, check_finite, check_flag, check_positive, check_seed
 
 GRAVITY_MODES = ("true-position", "computed", "constant")
 #: the model variant whose linearisation each gravity mode should reproduce
@@ -185,8 +185,10 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     SimulationResult
         Feed ``result.residuals(dims)`` to :func:`gravalign.filter_data`.
     """
-    if gravity not in GRAVITY_MODES:
-        raise ValueError(f"gravity must be one of {GRAVITY_MODES}, got {gravity!r}")
+    check_experiment(exp)
+    check_choice("gravity", gravity, GRAVITY_MODES)
+    check_flag("gnss_noise", gnss_noise)
+    seed = check_seed(seed)
     if form not in ("error", "physical"):
         raise ValueError(f"form must be 'error' or 'physical', got {form!r}")
     h = check_positive("h", exp.h if h is None else h)

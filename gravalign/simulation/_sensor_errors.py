@@ -15,8 +15,9 @@ from typing import Callable
 
 import numpy as np
 
-from gravalign._params import Experiment
-from gravalign.validation import check_real_array
+from gravalign._params import Experiment, check_experiment
+from gravalign.budget import check_budget
+from gravalign.validation import check_positive, check_real_array, check_seed
 
 
 def _vec3(name, x):
@@ -62,6 +63,7 @@ class SensorErrors:
         SensorErrors
             Exponential decays.
         """
+        check_experiment(exp)
         v0, f0 = _vec3("v0", v0), _vec3("f0", f0)
         lv, lf = np.array(exp.sensors.lam_v), np.array(exp.sensors.lam_f)
         return cls(v=lambda t: v0 * np.exp(-lv * t), f=lambda t: f0 * np.exp(-lf * t))
@@ -93,6 +95,13 @@ def markov_sensor_errors(exp: Experiment, T: float, dt: float, seed: int = 0, v0
     SensorErrors
         Interpolated on the grid of ceil(T / dt) + 2 points.
     """
+    check_experiment(exp)
+    T = check_positive("T", T)
+    dt = check_positive("dt", dt)
+    seed = check_seed(seed)
+    n = T / dt + 2
+    # ~2 us a grid point (6 draws, 2 updates); 2 (n, 3) arrays
+    check_budget(f"T = {T:g} s at dt = {dt:g} s", 2e-6 * n, 48.0 * n, "ask for a shorter T or a longer dt")
     rng = np.random.default_rng(seed)
     n = int(np.ceil(T / dt)) + 2
     t = dt * np.arange(n)
@@ -131,5 +140,7 @@ def linear_state(exp: Experiment | None = None, dq0=(0, 0, 0), dp0=(0, 0, 0), be
     (18,) array
         SI.
     """
+    if exp is not None:
+        check_experiment(exp)
     return np.concatenate([_vec3(n, a) for n, a in
                            (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g), ("v0", v0), ("f0", f0))])

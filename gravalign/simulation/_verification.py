@@ -14,9 +14,10 @@ import numpy as np
 import scipy.linalg
 
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign.simulation._ins import simulate
 from gravalign.simulation._sensor_errors import linear_state
+from gravalign.validation import RANGES, check_positive, check_range, check_reals
 
 #: a representative set of initial errors (SI): metres, m/s, rad, m/s^2, rad/s, m/s^2
 REFERENCE_ERRORS = dict(dq0=(3.0, -2.0, 1.0), dp0=(0.01, -0.02, 0.005), beta0=(2e-5, -1e-5, 3e-5),
@@ -84,10 +85,18 @@ def convergence_study(exp: Experiment, variant: str, gravity: str = "true-positi
     ConvergenceStudy
         (k,) errors and the slope.
     """
+    check_experiment(exp)
+    eps = np.array(check_reals("eps", eps, lo=1e-12, hi=1e3, minimum=2))
+    if np.any(eps <= 0):
+        raise ValueError(f"eps must hold scale factors > 0 (allowed range (0, 1e3]), got {tuple(eps)}")
+    if len(set(eps.tolist())) < 2:
+        raise ValueError(f"eps must hold at least 2 different scale factors (the slope is fitted), got {tuple(eps)}")
+    if errors is not None and not isinstance(errors, dict):
+        raise ValueError(f"errors must be a dict of initial errors (keywords of simulate) or None, "
+                         f"got {type(errors).__name__}")
     errors = errors or REFERENCE_ERRORS
     m = continuous_model(exp, variant=variant, dims=3)
     x0 = _x0(errors)
-    eps = np.asarray(eps, dtype=float)
     err = []
     for e in eps:
         r = simulate(exp, T, h=h, gnss_noise=False, gravity=gravity, **_scaled(errors, e))
@@ -121,6 +130,9 @@ def flow_jacobian(exp: Experiment, tau: float, gravity: str = "true-position", r
     Hn : (6, 18) array
         d J(0) / d x(0), SI.
     """
+    check_experiment(exp)
+    tau = check_range("tau", tau, *RANGES["h"])
+    rel_step = check_positive("rel_step", rel_step, maximum=1.0)
     keys = ("dq0", "dp0", "beta0", "g", "v0", "f0")
     scale = _x0(REFERENCE_ERRORS)
     A = np.zeros((18, 18))
