@@ -20,15 +20,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
-from gravalign.aids import aided_prior
+from gravalign.aids import aided_prior, check_aids
+from gravalign.budget import check_budget, estimate_run
 from gravalign.imu_errors import ImuErrors
-from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
+from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs, parse_form
 from gravalign.observability import gramian_observability
-from gravalign.rotation import model_schedule
+from gravalign.rotation import model_schedule, parse_rotation
 from gravalign.units import ARCSEC, MGAL
-from gravalign.validation import check_positive
+from gravalign.validation import check_flag, check_instance, check_positive
 
 
 @dataclass(frozen=True)
@@ -106,18 +107,36 @@ def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 
     run : FilterRun
         The covariance run.
     """
+    check_experiment(exp)
+    check_config(config)
     hours = check_positive("hours", hours)
+    row, _ = parse_form(form)
+    keep = check_flag("keep", keep)
     if imu is not None and not isinstance(imu, ImuErrors):
         raise ValueError(f"imu must be an ImuErrors (gravalign.imu_errors) or None, got {type(imu).__name__}")
     if prior is not None and not isinstance(prior, Prior):
         raise ValueError(f"prior must be a Prior or None, got {type(prior).__name__}")
+    steps = int(round(min(hours * 3600 / exp.h, 1e18)))
+    if steps < 1:
+        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
+    # the horizon's own estimate (the 18 states of eq. (3)), so that a refusal names hours;
+    # covariance_run checks again with the aided model's size
+    check_budget(f"hours = {hours:g} ({steps} steps of h = {exp.h:g} s) with form {form!r}",
+                 *estimate_run(18, 6, steps, form, keep and row.float64), "ask for a shorter horizon")
     opts = {"imu": imu} if imu is not None and imu.any else {}
     m = model_schedule(exp, config.rotation, config.aids, variant=variant, **opts)
     P0 = aided_prior(exp, m.state_names, prior, config.aids, variant=variant, imu=opts.get("imu"))
-    steps = int(round(hours * 3600 / exp.h))
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
     return m, P0, covariance_run(m, P0, steps, form=form, keep=keep)
+
+
+def check_config(config, name: str = "config") -> AidConfig:
+    """``config`` if it is an :class:`AidConfig` whose rotation and aids parse; else a
+    ``ValueError`` naming ``name``."""
+    check_instance(name, config, AidConfig, "an AidConfig (e.g. AidConfig('GNSS only'))")
+    if config.rotation is not None:
+        parse_rotation(config.rotation)
+    check_aids(config.aids)
+    return config
 
 
 @dataclass(frozen=True)

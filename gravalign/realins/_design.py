@@ -12,10 +12,34 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gravalign._params import Experiment
-from gravalign.realins._configs import CONFIGS, AidConfig, AidTable, run_config
-from gravalign.rotation import parse_rotation
+from gravalign._model import continuous_model
+from gravalign._params import Experiment, check_experiment
+from gravalign.aids import check_aids
+from gravalign.realins._configs import CONFIGS, AidConfig, AidTable, check_config, run_config
+from gravalign.rotation import ROTATION_KINDS, parse_rotation
 from gravalign.units import ARCSEC
+from gravalign.validation import check_choice, check_positive, check_reals
+
+#: allowed attitude-reference sigmas (arcsec) and dwells (min): the aid's SIGMA in [1e-12, 1] rad
+#: and the schedule's dwell in [1e-3, 3.2e7] s (README's ranges table)
+SIGMA_ARCSEC_RANGE = (1e-12 / ARCSEC, 1.0 / ARCSEC)
+DWELL_MIN_RANGE = (1e-3 / 60.0, 3.2e7 / 60.0)
+
+
+def _exp(exp) -> Experiment:
+    return Experiment.paper() if exp is None else check_experiment(exp)
+
+
+def _sigmas(name, xs) -> np.ndarray:
+    return np.array(check_reals(name, xs, *SIGMA_ARCSEC_RANGE))
+
+
+def _dwells(name, xs) -> np.ndarray:
+    return np.array(check_reals(name, xs, *DWELL_MIN_RANGE))
+
+
+def _kind(kind) -> str:
+    return check_choice("kind", kind, tuple(k for k in ROTATION_KINDS if k != "none"))
 
 G_NAMES = ("g1", "g2", "g3")
 
@@ -52,6 +76,7 @@ class DesignSweep:
 def g_sigma_hv(exp, variant, cfg, hours):
     """(horizontal = max of sigma(g1), sigma(g2); vertical sigma(g3)) at ``hours``, m/s^2, of
     :func:`gravalign.realins.run_config`."""
+    check_config(cfg, "cfg")
     run = run_config(exp, variant, cfg, hours)[2]
     s = run.sigma[-1, [list(run.state_names).index(n) for n in G_NAMES]]
     return max(s[0], s[1]), s[2]
@@ -80,8 +105,15 @@ def design_sweep(exp: Experiment | None = None, sigmas_arcsec=(0.1, 0.3, 1, 3, 1
     DesignSweep
         ``x`` (k,) arcsec; one (k,) curve per rotation, m/s^2.
     """
-    exp = exp or Experiment.paper()
-    xs = np.asarray(sigmas_arcsec, dtype=float)
+    exp = _exp(exp)
+    xs = _sigmas("sigmas_arcsec", sigmas_arcsec)
+    if isinstance(rotations, (str, bytes, set, frozenset, dict)) or not hasattr(rotations, "__len__") or \
+            not len(rotations):
+        raise ValueError(f"rotations must be a non-empty sequence of rotation specs or None "
+                         f"(e.g. (None, 'z180x180:30min')), got {rotations!r:.60}")
+    for rot in rotations:
+        parse_rotation(rot)
+    hours = check_positive("hours", hours)
     hor, ver = {}, {}
     for rot in rotations:
         lab = parse_rotation(rot).label
@@ -115,10 +147,14 @@ def dwell_sweep(exp: Experiment | None = None, dwells_min=(5, 10, 20, 30, 60, 12
     DesignSweep
         ``x`` (k,) min; one (k,) curve, m/s^2.
     """
-    exp = exp or Experiment.paper()
-    xs = np.asarray(dwells_min, dtype=float)
+    exp = _exp(exp)
+    xs = _dwells("dwells_min", dwells_min)
+    kind = _kind(kind)
+    check_aids(aids)
+    aids = (aids,) if isinstance(aids, str) else tuple(aids or ())
+    hours = check_positive("hours", hours)
     vals = [g_sigma_hv(exp, variant, AidConfig("", f"{kind}:{d:g}min", tuple(aids)), hours) for d in xs]
-    lab = f"{kind}" + (" + " + ", ".join(aids) if aids else "")
+    lab = f"{kind}" + (" + " + ", ".join(a if isinstance(a, str) else a.label for a in aids) if aids else "")
     return DesignSweep(x=xs, parameter="dwell, min", horizontal={lab: np.array([v[0] for v in vals])},
                        vertical={lab: np.array([v[1] for v in vals])}, hours=float(hours), variant=variant)
 
@@ -147,8 +183,10 @@ def design_grid(sigmas_arcsec, dwells_min, kind: str = "z180x180", variant: str 
     dict
         ``{"sigma_arcsec": (a,), "dwell_min": (d,), "horizontal": (a, d), "vertical": (a, d)}``.
     """
-    exp = exp or Experiment.paper()
-    a, d = np.asarray(sigmas_arcsec, float), np.asarray(dwells_min, float)
+    exp = _exp(exp)
+    a, d = _sigmas("sigmas_arcsec", sigmas_arcsec), _dwells("dwells_min", dwells_min)
+    kind = _kind(kind)
+    hours = check_positive("hours", hours)
     H, V = np.empty((len(a), len(d))), np.empty((len(a), len(d)))
     for i, s in enumerate(a):
         for j, dw in enumerate(d):
@@ -214,7 +252,18 @@ def pair_study(exp: Experiment | None = None, first: str = "g1", second: str = "
     PairStudy
         (K+1,) curves per configuration.
     """
-    exp = exp or Experiment.paper()
+    exp = _exp(exp)
+    if isinstance(configs, (str, bytes, set, frozenset, dict, AidConfig)) or not hasattr(configs, "__len__") or \
+            not len(configs):
+        raise ValueError(f"configs must be a non-empty sequence of AidConfig, got {configs!r:.60}")
+    for i, cfg in enumerate(configs):
+        check_config(cfg, f"configs[{i}]")
+        names = continuous_model(exp, variant=variant, aids=cfg.aids).state_names
+        check_choice("first", first, names)
+        check_choice("second", second, names)
+    if scale is not None:
+        scale = check_positive("scale", scale)
+    hours = check_positive("hours", hours)
     if scale is None:
         scale = exp.site.gm / exp.site.radius ** 2 if second.startswith("beta") else 1.0
     s1, s2, cc = {}, {}, {}
