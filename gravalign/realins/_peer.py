@@ -33,9 +33,11 @@ import scipy.linalg
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
-from gravalign.budget import steps_for_hours
+from gravalign._variants import VARIANTS
+from gravalign.budget import check_budget, steps_for_hours
 from gravalign.gravity import normal_field
 from gravalign.simulation import SensorErrors, simulate
+from gravalign.validation import RANGES, check_choices, check_count, check_flag, check_positive, check_range
 
 T_NED_ENU = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
 #: case -> (kind, value in inu's body axes NED); the component compared
@@ -49,6 +51,20 @@ def _radii(lat):
     M = inu.A_E * (1 - inu.E2) / (1 - inu.E2 * s2) ** 1.5
     N = inu.A_E / np.sqrt(1 - inu.E2 * s2)
     return M, N
+
+
+def _peer_checks(hours, latitude, dt, every, cases, runs):
+    """The peer runs' common arguments checked (README's rules), their step count within the
+    budget: ~30 us a step of inu's mechanisation, ``runs`` runs a case, ~40 doubles a step."""
+    latitude = check_range("latitude", latitude, *RANGES["latitude"])
+    dt = check_range("dt", dt, *RANGES["h"])
+    hours = check_positive("hours", hours)
+    cases = check_choices("cases", cases, tuple(PEER_CASES))
+    steps = steps_for_hours(hours, dt)
+    every = check_count("every", every, minimum=1, maximum=max(1, steps))
+    check_budget(f"hours = {hours:g} at dt = {dt:g} s ({steps} steps, {len(cases)} cases)",
+                 30e-6 * steps * (1 + runs * len(cases)), 8.0 * 40 * (steps + 1), "ask for fewer hours or a longer dt")
+    return hours, latitude, dt, every, cases, steps
 
 
 def matched_experiment(latitude: float = 45.0) -> Experiment:
@@ -66,6 +82,7 @@ def matched_experiment(latitude: float = 45.0) -> Experiment:
         (m^3/s^2) giving inu's Somigliana gravity there.
     """
     import inu
+    latitude = check_range("latitude", latitude, *RANGES["latitude"])
     lat = np.radians(latitude)
     M, N = _radii(lat)
     R = float(np.sqrt(M * N))
@@ -161,8 +178,11 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     import r3f
     from scipy.spatial.transform import Rotation
 
+    hours, latitude, dt, every, cases, steps = _peer_checks(hours, latitude, dt, every, cases, 2)
+    variants = check_choices("variants", variants, tuple(VARIANTS))
+    height_aided = check_flag("height_aided", height_aided)
     lat = np.radians(latitude)
-    K = steps_for_hours(hours, dt) + 1
+    K = steps + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))
     rpy = np.zeros((K, 3))
     fb, wb = inu.mech_inv(llh, rpy, dt)
@@ -286,6 +306,9 @@ def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: flo
     import r3f
     from scipy.spatial.transform import Rotation
 
+    fields = check_choices("fields", fields, ("central", "normal"))
+    hours, latitude, dt, every, cases, _ = _peer_checks(hours, latitude, dt, every, cases, 1 + 2 * len(fields))
+    tol = check_positive("tol", tol, maximum=1.0)
     lat = np.radians(latitude)
     K = int(round(hours * 3600 / dt)) + 1
     llh = np.tile([lat, 0.0, 0.0], (K, 1))

@@ -17,12 +17,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
+from gravalign._variants import VARIANTS
 from gravalign.aids import check_aids
 from gravalign.experiments import KalmanResult
 from gravalign.kalman import filter_data
-from gravalign.realins._configs import run_config
+from gravalign.realins._configs import check_config, run_config
 from gravalign.rotation import parse_rotation
 from gravalign.simulation import (
     GRAVITY_MODES,
@@ -33,6 +34,7 @@ from gravalign.simulation import (
     markov_sensor_errors,
     simulate,
 )
+from gravalign.validation import RANGES, check_choice, check_choices, check_count, check_positive, check_range
 
 if TYPE_CHECKING:
     from gravalign.realins._configs import AidConfig
@@ -106,7 +108,9 @@ def realisability(exp: Experiment | None = None, tau: float = 300.0,
     """
     import scipy.linalg
 
-    exp = exp or Experiment.paper()
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
+    tau = check_range("tau", tau, *RANGES["h"])
+    variants = check_choices("variants", variants, tuple(VARIANTS))
     scale = np.abs(linear_state(None, **REFERENCE_ERRORS))
     err = np.empty((len(GRAVITY_MODES), len(variants)))
     for i, mode in enumerate(GRAVITY_MODES):
@@ -152,6 +156,13 @@ def aided_truth(exp: Experiment, variant: str, gravity: str, config: AidConfig, 
     KalmanResult
         Truth, estimates, errors and sigmas, (K+1, n), SI.
     """
+    check_experiment(exp)
+    check_choice("gravity", gravity, GRAVITY_MODES)
+    check_config(config)
+    hours = check_positive("hours", hours)
+    seed = check_count("seed", seed, minimum=0, maximum=2 ** 63 - 3)      # seed + 2 seeds the noise
+    if prior is not None and not isinstance(prior, Prior):
+        raise ValueError(f"prior must be a Prior or None, got {type(prior).__name__}")
     prior = prior or Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)
     m, P0, run = run_config(exp, variant, config, hours, prior, keep=True)
     rng = np.random.default_rng(seed)
