@@ -48,7 +48,7 @@ import numpy as np
 
 from gravalign._frames import fixed_base_vectors, skew
 from gravalign.units import DEG_PER_RTH, PPM
-from gravalign.validation import check_range
+from gravalign.validation import check_instance, check_range, check_real_array, check_seed
 
 __all__ = [
     "IMU_STATE_GROUPS",
@@ -333,7 +333,11 @@ def turn_between(M_prev, M_next):
     k : int
         0 (no turn), 1 (+90 deg) or 2 (+180 deg).
     """
-    A, B = np.array(M_prev, dtype=int), np.array(M_next, dtype=int)
+    A, B = (check_real_array(nm, M, shape=(3, 3)) for nm, M in (("M_prev", M_prev), ("M_next", M_next)))
+    for nm, M in (("M_prev", A), ("M_next", B)):
+        if not np.array_equal(M, np.round(M)) or not np.allclose(M @ M.T, np.eye(3)):
+            raise ValueError(f"{nm} must be a signed permutation matrix (integer entries, orthogonal), got {M.tolist()}")
+    A, B = A.astype(int), B.astype(int)
     R = B @ A.T
     tr = int(np.trace(R))
     if tr == 3:
@@ -396,6 +400,10 @@ def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:
     -------
     ImuTruth
     """
+    check_instance("imu", imu, ImuErrors, "an ImuErrors")
+    seed = check_seed(seed)
+    if seed >= 2 ** 63 - 1:
+        raise ValueError(f"seed must lie in [0, 2^63 - 2] (seed + 1 seeds the noise), got {seed}")
     rng = np.random.default_rng(seed)
     sa = tuple(float(x) for x in imu.accel_scale * rng.standard_normal(3))
     sg = tuple(float(x) for x in imu.gyro_scale * rng.standard_normal(3))

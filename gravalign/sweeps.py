@@ -14,11 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from gravalign._discretisation import discrete_model
-from gravalign._params import SENSOR_GRADES, Experiment
+from gravalign._params import SENSOR_GRADES, Experiment, check_experiment
 from gravalign._prior import Prior
 from gravalign.budget import check_budget, estimate_run, steps_for_hours
-from gravalign.kalman import covariance_run
-from gravalign.validation import check_choice, check_positive
+from gravalign.kalman import covariance_run, parse_form
+from gravalign.validation import RANGES, check_choice, check_positive, check_reals
 
 __all__ = ["SweepPoint", "sigma_at_horizon", "sweep", "latitude_sweep", "grade_sweep"]
 
@@ -103,6 +103,14 @@ def sweep(experiments, hours: float = 24.0, prior=None, form: str = "sqrt",
     list of SweepPoint
         In the order of ``experiments``.
     """
+    if isinstance(experiments, (str, bytes, dict, set, frozenset)) or not hasattr(experiments, "__iter__"):
+        raise ValueError(f"experiments must be a sequence of Experiment, got {type(experiments).__name__} "
+                         f"{experiments!r:.60}")
+    experiments = [check_experiment(e, f"experiments[{i}]") for i, e in enumerate(experiments)]
+    hours = check_positive("hours", hours)
+    if prior is not None and not isinstance(prior, Prior):
+        raise ValueError(f"prior must be a gravalign.Prior or None, got {type(prior).__name__}")
+    parse_form(form)
     jobs = [(e, hours, prior, form) for e in experiments]
     mapper = executor.map if executor is not None else map
     return list(mapper(_point, jobs))
@@ -128,8 +136,9 @@ def latitude_sweep(latitudes, base: Experiment | None = None, executor: Executor
     list of SweepPoint
         One per latitude.
     """
-    base = base or Experiment.paper()
-    return sweep([base.replace(latitude=float(lat)) for lat in latitudes], executor=executor, **kw)
+    latitudes = check_reals("latitudes", latitudes, *RANGES["latitude"])
+    base = Experiment.paper() if base is None else check_experiment(base, "base")
+    return sweep([base.replace(latitude=lat) for lat in latitudes], executor=executor, **kw)
 
 
 def grade_sweep(grades=None, base: Experiment | None = None, executor: Executor | None = None,
@@ -152,8 +161,12 @@ def grade_sweep(grades=None, base: Experiment | None = None, executor: Executor 
     dict
         Grade name -> SweepPoint.
     """
+    if grades is not None and (not isinstance(grades, dict) or not grades or
+                               not all(isinstance(g, dict) for g in grades.values())):
+        raise ValueError(f"grades must be a non-empty dict: grade name -> dict(sig_v=..., sig_f=...), "
+                         f"got {grades!r:.60}")
     grades = grades or SENSOR_GRADES
-    base = base or Experiment.paper()
+    base = Experiment.paper() if base is None else check_experiment(base, "base")
     pts = sweep([base.replace(**g) for g in grades.values()], executor=executor, **kw)
     return dict(zip(grades, pts))
 

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.validation import check_positive, check_range
+from gravalign.validation import RANGES, check_flag, check_positive, check_range, check_real_array
 
 GM_MOON = 4.9028e12          #: m^3/s^2
 GM_SUN = 1.32712440018e20    #: m^3/s^2
@@ -60,6 +60,9 @@ def times_utc(start, hours: float, step_s: float) -> np.ndarray:
     if not isinstance(start, _dt.datetime):
         raise ValueError(f"start must be a datetime.datetime (UTC), got {type(start).__name__}")
     hours, step_s = check_positive("hours", hours), check_positive("step_s", step_s)
+    if not hours * 3600 / step_s <= 1e9:
+        raise ValueError(f"hours = {hours:g} at step_s = {step_s:g} s is {hours * 3600 / step_s:.3g} samples; "
+                         f"at most 1e9 (ask for fewer hours or a longer step_s)")
     d0 = (start - _J2000).total_seconds() / 86400.0
     k = int(round(hours * 3600 / step_s))
     return d0 + np.arange(k + 1) * step_s / 86400.0
@@ -78,7 +81,9 @@ def moon_sun_ecef(days) -> tuple:
     moon, sun : (K, 3) arrays
         ECEF (x to Greenwich on the equator, z to the pole), m.
     """
-    n = np.atleast_1d(np.asarray(days, dtype=float))
+    n = np.atleast_1d(check_real_array("days", days))
+    if n.ndim != 1:
+        raise ValueError(f"days must be a number or a 1-D array (K,), got shape {n.shape}")
     T = n / 36525.0
     d = np.radians
     # Moon (Astronomical Almanac, low precision)
@@ -140,7 +145,8 @@ def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6
     """
     latitude = check_range("latitude", latitude, -90.0, 90.0)
     longitude = check_range("longitude", longitude, -180.0, 360.0)
-    radius = check_positive("radius", radius)
+    radius = check_range("radius", radius, *RANGES["radius"])
+    elastic = check_flag("elastic", elastic)
     r, enu = _site(latitude, longitude, radius)
     moon, sun = moon_sun_ecef(days)
     a = np.zeros_like(moon)
@@ -173,6 +179,10 @@ def radial_displacement(latitude: float, longitude: float, days, radius: float =
     (K,) array
         m, up positive.
     """
+    latitude = check_range("latitude", latitude, -90.0, 90.0)
+    longitude = check_range("longitude", longitude, -180.0, 360.0)
+    radius = check_range("radius", radius, *RANGES["radius"])
+    gravity = check_positive("gravity", gravity, maximum=1e3)
     r, _ = _site(latitude, longitude, radius)
     moon, sun = moon_sun_ecef(days)
     W = np.zeros(len(moon))
@@ -226,6 +236,13 @@ def tide_peaks(latitude: float = 45.0, longitude: float = 0.0, start=_dt.datetim
     -------
     TidePeaks
     """
+    latitude = check_range("latitude", latitude, -90.0, 90.0)
+    longitude = check_range("longitude", longitude, -180.0, 360.0)
+    days = check_positive("days", days)
+    step_s = check_positive("step_s", step_s)
+    if not days * 86400.0 / step_s <= 1e9:
+        raise ValueError(f"days = {days:g} at step_s = {step_s:g} s is {days * 86400.0 / step_s:.3g} samples; "
+                         f"at most 1e9 (ask for fewer days or a longer step_s)")
     t = times_utc(start, days * 24.0, step_s)
     a = tide_acceleration(latitude, longitude, t)
     ar = a / np.array([GAMMA, GAMMA, DELTA])

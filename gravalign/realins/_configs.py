@@ -328,7 +328,7 @@ def aid_table(exp: Experiment | None = None, models=MODELS, configs=CONFIGS, hou
     """
     import time
     t0 = time.perf_counter()
-    exp = exp or Experiment.paper()
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
     hours = tuple(float(h) for h in hours)
     args = [(exp, lab, var, cfg, hours, prior, rank_dps, prior_marks) for lab, var in models for cfg in configs]
     cells = list(executor.map(_cell, args)) if executor is not None else [_cell(a) for a in args]

@@ -350,7 +350,7 @@ def plain_answers(table: AidTable, sweep: DesignSweep, variant: str = "derived-g
     PlainAnswers
         The numbers of the chapter's answers.
     """
-    exp = exp or Experiment.paper()
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
     T = max(table.hours)
     rows = [r for r in table.rows if r.variant == variant]
     gnss = rows[0]

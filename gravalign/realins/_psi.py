@@ -42,12 +42,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign._frames import fixed_base_vectors, skew
+from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
+from gravalign.aids import check_aids
 from gravalign.observability import gramian_observability
 from gravalign.units import ARCSEC, HOUR, MGAL
-from gravalign.validation import check_nonnegative, check_positive
+from gravalign.validation import check_names, check_nonnegative, check_positive
 
 
 def _g0(exp: Experiment) -> float:
@@ -251,6 +252,9 @@ def longitude_null_vector(exp: Experiment, names) -> np.ndarray:
         SI.
     """
     exp = _check_3d(exp)
+    names = check_names("names", names)
+    if names[:18] != tuple(STATE_NAMES_3D):
+        raise ValueError(f"names must start with the 18 states of eq. (3) {tuple(STATE_NAMES_3D)}, got {names[:18]}")
     w, q, _ = fixed_base_vectors(exp)
     G0 = np.array([0.0, 0.0, -_g0(exp)])
     f_sp = np.cross(w, np.cross(w, q)) - G0
@@ -314,10 +318,11 @@ def longitude_direction(exp: Experiment, aids=("attitude:1arcsec:bias=5arcsec",)
     LongitudeDirection
     """
     exp = _check_3d(exp)
+    aids = check_aids(aids)
     r = gramian_observability(exp, None, aids, variant=variant, dps=dps)
     if len(r.null_space) != 1:
         raise ValueError(f"aids must leave exactly one unobservable direction, got {len(r.null_space)} "
-                         f"(rank {r.rank}/{r.n}) for {list(aids)}")
+                         f"(rank {r.rank}/{r.n}) for {[a.label for a in aids]}")
     names = list(r.state_names)
     x = np.array([r.null_space[0].get(nm, 0.0) for nm in names])
     x = x / x[names.index("dq1")]
@@ -349,7 +354,7 @@ def deflection_mgal(arcsec, gravity: float | None = None, exp: Experiment | None
         mGal.
     """
     a = check_nonnegative("arcsec", arcsec)
-    G = check_positive("gravity", gravity) if gravity is not None else _g0(exp or Experiment.paper())
+    G = check_positive("gravity", gravity) if gravity is not None else _g0(Experiment.paper() if exp is None else check_experiment(exp))
     return G * a * ARCSEC / MGAL
 
 

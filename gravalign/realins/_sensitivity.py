@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
 from gravalign.aids import Aid, aided_prior
 from gravalign.imu_errors import ImuErrors
@@ -230,7 +230,7 @@ def sensitivity(exp: Experiment | None = None, rotation="z180x180:30min", varian
     -------
     Sensitivity
     """
-    exp = exp or Experiment.paper()
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
     hours = check_positive("hours", hours)
     target = check_range("target", target, 1e-15, 1.0)
     solver_g = None

@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign.aids import Aid, check_aids
 from gravalign.realins._configs import AidConfig, run_config
 from gravalign.rotation import parse_rotation
@@ -181,7 +181,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
     from scipy.optimize import brentq
 
     t0 = time.perf_counter()
-    exp = exp or Experiment.paper()
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
     hours = check_positive("hours", hours)
     target = check_range("target", target, 1e-15, 1.0)
     if target <= 0:

@@ -10,10 +10,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
+from gravalign.aids import check_aids
 from gravalign.gravity import tide_acceleration, times_utc
 from gravalign.kalman import float_segments
-from gravalign.realins._configs import AidConfig, run_config
+from gravalign.realins._configs import AidConfig, check_config, run_config
+from gravalign.validation import check_instance, check_positive, check_range
 
 
 @dataclass(frozen=True)
@@ -78,8 +80,13 @@ def tide_effect(exp=None, variant: str = "derived-gradient", rotation="z180x180:
     -------
     TideEffect
     """
-    exp = exp or Experiment.paper()
-    m, _, run = run_config(exp, variant, AidConfig("", rotation, tuple(aids)), hours, keep=True)
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
+    check_aids(aids)
+    cfg = check_config(AidConfig("", rotation, (aids,) if isinstance(aids, str) else tuple(aids or ())))
+    hours = check_positive("hours", hours)
+    longitude = check_range("longitude", longitude, -360.0, 360.0)
+    check_instance("start", start, _dt.datetime, "a datetime.datetime (UTC)")
+    m, _, run = run_config(exp, variant, cfg, hours, keep=True)
     K = len(run.gains)
     days = times_utc(start, hours, exp.h)
     mid = days[:-1] + 0.5 * exp.h / 86400.0
