@@ -292,7 +292,8 @@ def _bad_scalar(v) -> str:
     return ""
 
 
-def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "") -> np.ndarray:
+def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "",
+                     allow_nan: bool = False) -> np.ndarray:
     """``x`` as a finite float array; booleans, strings, complex numbers, None and ragged
     nestings are refused anywhere inside it, and the shape is checked.
 
@@ -306,6 +307,8 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
         Required shape; an entry None matches any length (e.g. ``(None, 6)``).
     labels : str
         How the message writes the shape, e.g. ``"(K+1, m) = (361, 6)"`` (default: ``shape``).
+    allow_nan : bool
+        Accept NaN entries (e.g. the sigmas of a run stopped at a breakdown); inf is refused.
 
     Returns
     -------
@@ -355,7 +358,10 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
     if shape is not None and (a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape))):
         want = labels or "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if allow_nan:
+        if np.any(np.isinf(a)):
+            raise ValueError(f"{name} must be finite or NaN (inf found)")
+    elif not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite (NaN or inf found)")
     return a
 

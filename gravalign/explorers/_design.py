@@ -13,7 +13,8 @@ from gravalign._params import Experiment
 from gravalign.explorers._core import make_explorer
 from gravalign.explorers._parts import Control, f32
 from gravalign.realins import AidConfig, g_sigma_hv
-from gravalign.units import MGAL
+from gravalign.units import ARCSEC, MGAL
+from gravalign.validation import check_choice, check_nonnegative
 
 #: attitude-reference white-noise sigmas, arcsec (the x axis)
 DESIGN_SIGMAS = (0.1, 1.0, 10.0, 100.0)
@@ -48,7 +49,8 @@ def design_point(latitude: float, schedule: str, bias: float) -> dict:
         (mGal), ``"gnss"`` the GNSS-only (h, v) (mGal), ``"sig_f"`` (mGal).
     """
     exp = Experiment.paper(latitude=latitude)
-    rot = DESIGN_SCHEDULES[schedule]
+    rot = DESIGN_SCHEDULES[check_choice("schedule", schedule, tuple(DESIGN_SCHEDULES))]
+    bias = check_nonnegative("bias", bias, maximum=1.0 / ARCSEC)      # an aid bias B in [0, 1] rad
     b = f":bias={bias:g}arcsec" if bias else ""
     vals = [_g_sigma(exp, rot, (f"attitude:{s:g}arcsec{b}",)) for s in DESIGN_SIGMAS]
     g0 = _g_sigma(exp, rot, ())

@@ -16,6 +16,7 @@ import gravalign as ga
 from gravalign.explorers._core import make_explorer
 from gravalign.explorers._parts import Control, f32, log_indices
 from gravalign.gridmap import grid_map
+from gravalign.validation import check_choice
 
 #: latitude grid of the Kalman and Fig. 1 explorers, deg
 LATITUDES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
@@ -63,6 +64,7 @@ def kalman_point(latitude, grade, variant, hours=_HOURS, seed=_SEED):
         ``err_sigma`` (k, n) SI; ``sig_idx`` (m,) ~``_SIGMA_POINTS`` log-spaced cycles,
         ``t_sig`` (m,) h, ``sigma`` (m, n) SI.
     """
+    grade = check_choice("grade", grade, tuple(ga.SENSOR_GRADES))
     exp = ga.Experiment.paper(latitude=latitude, variant=variant, **ga.SENSOR_GRADES[grade])
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")

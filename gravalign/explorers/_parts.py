@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from gravalign.validation import check_count, check_real_array
+
 
 @dataclass(frozen=True)
 class Control:
@@ -45,7 +47,16 @@ class Control:
     widget: str = "auto"
 
     def __post_init__(self):
+        if not isinstance(self.name, str) or not self.name:
+            raise ValueError(f"name must be a non-empty string, got {self.name!r:.40}")
+        if isinstance(self.values, (str, bytes, set, frozenset, dict)) or not hasattr(self.values, "__iter__"):
+            raise ValueError(f"control {self.name!r}: values must be an ordered sequence (list or tuple), "
+                             f"got {type(self.values).__name__} {self.values!r:.60}")
         object.__setattr__(self, "values", tuple(self.values))
+        for i, v in enumerate(self.values):
+            if v is None or isinstance(v, (complex, np.complexfloating)) or \
+                    (isinstance(v, (float, np.floating)) and not np.isfinite(v)):
+                raise ValueError(f"control {self.name!r}: values[{i}] must be a finite real number or a name, got {v!r}")
         if not self.values:
             raise ValueError(f"control {self.name!r} needs at least one value")
         if self.default is not None and self.default not in self.values:
@@ -100,7 +111,7 @@ def f32(a) -> np.ndarray:
     ndarray of float32
         Same shape, C-contiguous.
     """
-    return np.ascontiguousarray(np.asarray(a, dtype=float), dtype=np.float32)
+    return np.ascontiguousarray(check_real_array("a", a, allow_nan=True), dtype=np.float32)
 
 
 def log_indices(n: int, count: int, first: int = 1) -> np.ndarray:
@@ -120,8 +131,9 @@ def log_indices(n: int, count: int, first: int = 1) -> np.ndarray:
     (m,) int array
         Sorted distinct indices, ``m <= count``, ending at ``n - 1``.
     """
-    if n <= first:
-        raise ValueError(f"need n > first, got n={n}, first={first}")
+    first = check_count("first", first, minimum=1, maximum=10 ** 15)
+    n = check_count("n", n, minimum=first + 1, maximum=10 ** 15)
+    count = check_count("count", count, minimum=1, maximum=10 ** 7)
     raw = np.unique(np.round(np.geomspace(first, n - 1, count)).astype(int))
     return raw
 

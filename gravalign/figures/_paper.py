@@ -11,9 +11,10 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._precision import to_float
 from gravalign.figures._style import PALETTE, style
+from gravalign.validation import check_choice, check_names, check_real_array
 
 
 def caption(exp: Experiment, **extra) -> str:
@@ -31,6 +32,7 @@ def caption(exp: Experiment, **extra) -> str:
     str
         Comma-separated ``name = value`` items, SI units.
     """
+    check_experiment(exp)
     s, g = exp.sensors, exp.gnss
     parts = [f"phi = {exp.site.latitude:g} deg", f"h = {exp.h:g} s", f"sigma_q = {g.sigma_q[0]:g} m",
              f"lam_v = {s.lam_v[0]:g} 1/s", f"sig_v = {s.sig_v[0]:g} rad/s",
@@ -147,6 +149,8 @@ def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
     matplotlib.figure.Figure
         Three panels, components 1..3.
     """
+    t, names, group, arrays = _check_series(t, names, group, exp, err=err, sigma=sigma)
+    err, sigma = arrays["err"], arrays["sigma"]
     prefix, unit, sym = _GROUPS[group]
     with style():
         fig, axes = plt.subplots(3, 1, figsize=(7, 6.5), sharex=True)
@@ -165,6 +169,23 @@ def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
         axes[-1].set_xlabel("time [h]")
         fig.suptitle(f"Fig. {FIGURE_NUMBERS[group][0]}: errors {sym}" + (_wrapped(exp) if exp else ""), fontsize=9)
     return fig
+
+
+def _check_series(t, names, group, exp, **arrays):
+    """The arguments of a figure over time checked (README's rules): t (K+1,) real, names a
+    sequence of state names, group a known one, each array (K+1, n) real (NaN allowed: the
+    sigmas of a run stopped at a breakdown)."""
+    t = check_real_array("t", t)
+    if t.ndim != 1 or len(t) < 2:
+        raise ValueError(f"t must be a 1-D array of at least 2 times (K+1,), got shape {t.shape}")
+    names = check_names("names", names)
+    group = check_choice("group", group, tuple(_GROUPS))
+    if exp is not None:
+        check_experiment(exp)
+    out = {k: check_real_array(k, a, shape=(len(t), len(names)),
+                               labels=f"(K+1, n) = ({len(t)}, {len(names)}) (len(t), len(names))", allow_nan=True)
+           for k, a in arrays.items()}
+    return t, names, group, out
 
 
 def fig_sigmas(t, sigma, names, group: str, exp: Experiment | None = None, extra: dict | None = None):
@@ -192,6 +213,12 @@ def fig_sigmas(t, sigma, names, group: str, exp: Experiment | None = None, extra
     matplotlib.figure.Figure
         sigma against time (log-log).
     """
+    if extra is not None and not isinstance(extra, dict):
+        raise ValueError(f"extra must be a dict: label -> (K+1, n) sigma array, or None, got {type(extra).__name__}")
+    t, names, group, arrays = _check_series(t, names, group, exp, sigma=sigma,
+                                            **{f"extra[{k!r}]": v for k, v in (extra or {}).items()})
+    sigma = arrays.pop("sigma")
+    extra = {k: arrays[f"extra[{k!r}]"] for k in (extra or {})}
     prefix, unit, sym = _GROUPS[group]
     with style():
         fig, ax = plt.subplots(figsize=(7, 4.2))

@@ -9,6 +9,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from gravalign.figures._style import PALETTE, style
+from gravalign.validation import RANGES, check_real_array, check_reals
 
 
 def singular_value_vs_latitude(lats, svals, variant: str, dims: int):
@@ -30,6 +31,15 @@ def singular_value_vs_latitude(lats, svals, variant: str, dims: int):
     matplotlib.figure.Figure
         Singular values against latitude (log).
     """
+    lats = np.array(check_reals("lats", lats, *RANGES["latitude"]))
+    svals = check_real_array("svals", svals, shape=(len(lats), None),
+                             labels=f"(k, m) = ({len(lats)}, m) (k = len(lats))", allow_nan=True)
+    if not 1 <= svals.shape[1] <= len(PALETTE):
+        raise ValueError(f"svals must have 1 to {len(PALETTE)} columns, got {svals.shape[1]}")
+    if not isinstance(variant, str):
+        raise ValueError(f"variant must be a variant name (str), got {variant!r:.40}")
+    if isinstance(dims, bool) or dims not in (2, 3):
+        raise ValueError(f"dims must be 2 or 3, got {dims!r}")
     with style():
         fig, ax = plt.subplots(figsize=(7, 4))
         for k in range(svals.shape[1]):
