@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 
 from gravalign._precision import working_digits
-from gravalign.validation import check_positive
+from gravalign.validation import LOOP_RANGES, check_count, check_counts, check_digits, check_flag, check_positive
 
 __all__ = ["MEMORY_LIMIT_BYTES", "TIME_LIMIT_SECONDS", "check_budget", "estimate_run", "estimate_cost",
            "steps_for_hours", "horizon_note", "estimate_gramian", "estimate_pass", "register_probe"]
@@ -45,6 +45,9 @@ def check_budget(what: str, seconds: float, nbytes: float, hint: str = "") -> tu
     ValueError
         When ``seconds > TIME_LIMIT_SECONDS`` or ``nbytes > MEMORY_LIMIT_BYTES``.
     """
+    if not isinstance(what, str):
+        raise ValueError(f"what must be a string (the parameters that set the size), got {what!r:.40}")
+    seconds, nbytes = _estimate("seconds", seconds), _estimate("nbytes", nbytes)
     if not (seconds <= TIME_LIMIT_SECONDS and nbytes <= MEMORY_LIMIT_BYTES):
         raise ValueError(f"{what}: estimated {_fmt_seconds(seconds)} and {nbytes / 2 ** 30:.3g} GiB of memory; "
                          f"the limits are {_fmt_seconds(TIME_LIMIT_SECONDS)} and "
@@ -52,6 +55,34 @@ def check_budget(what: str, seconds: float, nbytes: float, hint: str = "") -> tu
     return seconds, nbytes
 
 
+
+
+def _estimate(name: str, x) -> float:
+    """An estimate as a float >= 0 (inf allowed: an estimate beyond any limit); booleans,
+    strings, complex numbers, None and NaN are refused naming ``name``."""
+    if isinstance(x, (bool, str, bytes)) or x is None:
+        raise ValueError(f"{name} must be a real number >= 0 (inf allowed), got {x!r:.40}")
+    try:
+        v = float(x)
+    except (TypeError, ValueError, OverflowError):
+        raise ValueError(f"{name} must be a real number >= 0 (inf allowed), got {x!r:.40}") from None
+    if math.isnan(v) or v < 0:
+        raise ValueError(f"{name} must be a real number >= 0 (inf allowed), got {x!r:.40}")
+    return v
+
+
+def _sorted_counts(name: str, Ns, minimum: int = 1):
+    """Cycle counts as a sorted sequence: a range with positive step (its ends checked) or any
+    ordered sequence of integers (each checked)."""
+    if isinstance(Ns, range):
+        if Ns.step <= 0 or not len(Ns):
+            raise ValueError(f"{name} must be a non-empty increasing range, got {Ns!r}")
+        check_count(f"{name}[0]", Ns[0], minimum=minimum)
+        return Ns
+    out = sorted(check_counts(name, Ns, minimum=minimum))
+    if not out:
+        raise ValueError(f"{name} must hold at least one cycle count, got none")
+    return out
 
 
 def _fmt_seconds(s: float) -> str:
@@ -137,6 +168,12 @@ def estimate_run(n: int, m: int, steps: int, form: str, keep: bool) -> tuple[flo
     -------
     (seconds, nbytes) : tuple of float
     """
+    n = check_count("n", n, minimum=1, maximum=10 ** 5)
+    m = check_count("m", m, minimum=1, maximum=10 ** 5)
+    steps = check_count("steps", steps, minimum=0)
+    if not isinstance(form, str):
+        raise ValueError(f"form must be a filter form name (str), got {form!r:.40}")
+    keep = check_flag("keep", keep)
     per = (n / 18.0) ** 3
     mp = isinstance(form, str) and form.startswith("mp")
     if mp:
@@ -205,7 +242,11 @@ def estimate_pass(Ns, work: int, upto: int | None = None, speed: float | None = 
     float
     """
     import bisect
-    speed = _calibrate_gram() if speed is None else speed
+    Ns = _sorted_counts("Ns", Ns, minimum=0)
+    work = check_count("work", work, minimum=1, maximum=10 ** 6)
+    if upto is not None:
+        upto = check_count("upto", upto, minimum=0)
+    speed = _calibrate_gram() if speed is None else check_positive("speed", speed)
     upto = Ns[-1] if upto is None else min(upto, Ns[-1])
     evals = bisect.bisect_right(Ns, upto)
     return speed * (2e-7 * work ** 2 + upto * 6e-6 * work + evals * (3e-3 + 2e-5 * work))
@@ -231,7 +272,8 @@ def estimate_cost(Ns, dps: int) -> float:
         Seconds.
     """
 
-    Ns = Ns if isinstance(Ns, range) and Ns.step > 0 else sorted(Ns)
+    Ns = _sorted_counts("Ns", Ns, minimum=0)
+    dps = check_digits("dps", dps)
 
     def total(speed):
         work = working_digits(dps)
@@ -314,6 +356,9 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
         rounded up to 1 steps = 20 s (hours = 0.0028 is 10.08 s, not a whole number of steps
         of h = 20 s)"``.
     """
+    hours = check_positive(name, hours)
+    h = check_positive("h", h)
+    steps = check_count("steps", steps, minimum=1)
     T = float(hours) * 3600.0
     if steps >= _STEPS_CAP or abs(steps * float(h) - T) <= 1e-9 * max(T, float(h)):
         return ""
@@ -345,6 +390,9 @@ def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float,
     -------
     (seconds, nbytes) : tuple of float
     """
+    orientations = check_count("orientations", orientations, minimum=1, maximum=10 ** 3)
+    periods = check_count("periods", periods, *LOOP_RANGES["periods"])
+    work = check_count("work", work, minimum=1, maximum=10 ** 6)
     loops = orientations * (periods if orientations > 1 else 1)
     ref = 1.45 * (work / 120.0) ** 0.4 + loops * 20e-3 * (work / 120.0) ** 0.7
     t = ref * _GRAM_FLOOR
