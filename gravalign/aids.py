@@ -43,7 +43,7 @@ from gravalign._frames import fixed_base_vectors, skew
 from gravalign._prior import Prior
 from gravalign._variants import get_variant
 from gravalign.units import ARCSEC
-from gravalign.validation import check_choice, check_range
+from gravalign.validation import check_choice, check_names, check_range
 
 __all__ = ["AidKind", "AID_KINDS", "AID_GRAMMAR", "Aid", "parse_aid", "aid_rows", "aided_prior", "check_aids"]
 
@@ -302,6 +302,9 @@ def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.n
     (n, n) array
         Covariance, SI^2, in the order of ``names``.
     """
+    names = check_names("names", names)
+    if prior is not None and not isinstance(prior, Prior):
+        raise ValueError(f"prior must be a gravalign.Prior or None, got {type(prior).__name__}")
     prior = prior or Prior()
     bias = {nm: sg for a in check_aids(aids) for nm, sg in a.bias_sigmas.items()}
     if imu is not None:

@@ -44,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from gravalign.kalman._run import covariance_run
-from gravalign.validation import check_range
+from gravalign.validation import check_names, check_range, check_real_array
 
 PRIOR_SCALE = 100.0        #: default factor on the prior covariance (variance)
 PRIOR_THRESHOLD = 0.1      #: default growth fraction of the final sigma above which a state is prior-limited
@@ -111,7 +111,10 @@ def marks_from_runs(names, sigma, sigma_scaled, scale: float = PRIOR_SCALE,
     """
     scale = check_range("prior scale", scale, 1.0 + 1e-9, 1e12)
     threshold = check_range("prior threshold", threshold, 1e-9, np.sqrt(scale) - 1 - 1e-9)
-    s0, s1 = np.asarray(sigma, dtype=float), np.asarray(sigma_scaled, dtype=float)
+    names = check_names("names", names)
+    lab = f"(n,) = ({len(names)},) (one sigma a name)"
+    s0 = check_real_array("sigma", sigma, shape=(len(names),), labels=lab, allow_nan=True)
+    s1 = check_real_array("sigma_scaled", sigma_scaled, shape=(len(names),), labels=lab, allow_nan=True)
     with np.errstate(divide="ignore", invalid="ignore"):
         growth = np.where(s0 > 0, s1 / np.where(s0 > 0, s0, 1.0), np.where(s1 > 0, np.inf, np.nan))
     limited = {nm: bool(np.isfinite(g) and g - 1 > threshold) or bool(np.isinf(g))
@@ -151,12 +154,15 @@ def prior_limits(model, P0, steps: int, scale: float = PRIOR_SCALE, threshold: f
     PriorLimits
     """
     scale = check_range("prior scale", scale, 1.0 + 1e-9, 1e12)
-    P0 = np.asarray(P0, dtype=float)
+    check_range("prior threshold", threshold, 1e-9, np.sqrt(scale) - 1 - 1e-9)
+    P0 = check_real_array("P0", P0)
+    if P0_scaled is not None:
+        P0_scaled = check_real_array("P0_scaled", P0_scaled)
     if run is None:
         run = covariance_run(model, P0, steps, form=form)
     names = tuple(model.state_names)
     if P0_scaled is not None:
-        run2 = covariance_run(model, np.asarray(P0_scaled, dtype=float), steps, form=form)
+        run2 = covariance_run(model, P0_scaled, steps, form=form)
         return marks_from_runs(run.state_names, run.sigma[-1], run2.sigma[-1], scale, threshold)
     if groups is None:
         d = np.full(len(names), np.sqrt(scale))

@@ -34,7 +34,15 @@ import numpy as np
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import Precision, working_digits
-from gravalign.validation import check_count, check_digits, check_range
+from gravalign.validation import (
+    RANGES,
+    check_count,
+    check_digits,
+    check_positive,
+    check_range,
+    check_real_array,
+    check_reals,
+)
 
 
 class PoleWarning(UserWarning):
@@ -106,7 +114,11 @@ def krylov_operator(F, H, tau):
     list of m n rows
         Each a list of n numbers (the entries' own type: mpf, float).
     """
+    F, H = _matrix("F", F), _matrix("H", H)
     n = F.shape[0]
+    if F.shape != (n, n) or H.shape[1] != n:
+        raise ValueError(f"F must be square (n, n) and H (m, n) with the same n, got F {F.shape}, H {H.shape}")
+    check_positive("tau", tau)              # kept as given (an mpf stays one)
     Ft = F * tau
     B = H.copy()
     rows = [list(r) for r in B]
@@ -114,6 +126,16 @@ def krylov_operator(F, H, tau):
         B = (B @ Ft) / k
         rows += [list(r) for r in B]
     return rows
+
+
+def _matrix(name, a) -> np.ndarray:
+    """A 2-D non-empty matrix of real numbers: float arrays checked by check_real_array, object
+    arrays (mpf, sympy entries) kept as they are."""
+    if not (isinstance(a, np.ndarray) and a.dtype == object):
+        a = check_real_array(name, a)
+    if a.ndim != 2 or not a.size:
+        raise ValueError(f"{name} must be a non-empty 2-D matrix, got shape {a.shape}")
+    return a
 
 
 def tau_range(exp: Experiment) -> tuple[float, float]:
@@ -298,6 +320,8 @@ def smallest_singular_values(exp: Experiment, latitudes, k: int = 3, dps: int = 
     """
     k = check_count("k", k, minimum=1, maximum=continuous_model(exp).n)
     out = []
+    latitudes = check_reals("latitudes", latitudes, *RANGES["latitude"])
+    dps = check_digits("dps", dps, minimum=30)
     for lat in latitudes:
         r = observability(exp.replace(latitude=lat), dps=dps, warn=False, **kw)
         out.append(sorted(r.singular_values)[:k])
