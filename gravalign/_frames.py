@@ -17,7 +17,7 @@ import numpy as np
 
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import FLOAT64, Precision
-from gravalign.validation import check_instance
+from gravalign.validation import check_instance, check_real_array
 
 STATE_NAMES_3D = tuple(f"{b}{i}" for b in ("dq", "dp", "beta", "g", "v", "f") for i in (1, 2, 3))
 MEAS_NAMES_3D = ("Jq1", "Jq2", "Jq3", "Jp1", "Jp2", "Jp3")
@@ -141,12 +141,9 @@ def check_orientation(M, dims: int = 3):
     tuple of 3 tuples
         The entries as given.
     """
-    try:
-        A = np.array(M, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"orientation must be a 3x3 rotation matrix, got {M!r}") from None
-    if A.shape != (3, 3) or not np.all(np.isfinite(A)):
-        raise ValueError(f"orientation must be a finite 3x3 rotation matrix, got shape {A.shape}")
+    if isinstance(dims, (bool, np.bool_)) or dims not in (2, 3):
+        raise ValueError(f"dims must be 2 or 3, got {dims!r}")
+    A = check_real_array("orientation", M, shape=(3, 3), labels="(3, 3) (a rotation matrix)")
     if np.abs(A @ A.T - np.eye(3)).max() > 1e-12 or np.linalg.det(A) < 0:
         raise ValueError("orientation must be a rotation matrix (orthogonal, det = +1)")
     if dims == 2 and (abs(A[2, 2] - 1) > 1e-12):

@@ -21,6 +21,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from gravalign.validation import check_flag
+
 
 @dataclass(frozen=True)
 class Variant:
@@ -50,8 +52,14 @@ class Variant:
     tilt: bool = False
 
     def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name.strip():
+            raise ValueError(f"name must be a non-empty string, got {self.name!r:.40}")
+        if not isinstance(self.description, str):
+            raise ValueError(f"description must be a string, got {type(self.description).__name__}")
+        check_flag("gravity_gradient", self.gravity_gradient)
+        check_flag("tilt", self.tilt)
         for f in ("jp_beta_sign", "epsp_sign"):
-            if getattr(self, f) not in (-1, 1):
+            if isinstance(getattr(self, f), (bool, float)) or getattr(self, f) not in (-1, 1):
                 raise ValueError(f"{f} must be +1 or -1, got {getattr(self, f)!r}")
 
 

@@ -23,8 +23,9 @@ import sympy as sp
 
 from gravalign._frames import STATE_NAMES_3D
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign.simulation import GRAVITY_MODES, VARIANT_OF_GRAVITY
+from gravalign.validation import check_flag
 
 __all__ = ["derive", "derived_numeric", "symbols", "block_latex", "compare_with_variant"]
 
@@ -119,6 +120,7 @@ def derive(gravity: str = "true-position"):
 
 
 def _subs(exp: Experiment):
+    check_experiment(exp)
     S = symbols()
     c, s = np.cos(np.radians(exp.site.latitude)), np.sin(np.radians(exp.site.latitude))
     if abs(exp.site.latitude) == 90.0:
@@ -146,6 +148,7 @@ def derived_numeric(exp: Experiment, gravity: str = "true-position") -> dict:
     dict
         ``F`` (18, 18), ``H`` (6, 18), ``E`` (6, 3) float arrays, SI.
     """
+    check_experiment(exp)
     d = derive(gravity)
     vals = _subs(exp)
     return {k: np.array(M.subs(vals).evalf(30), dtype=float) for k, M in d.items()}
@@ -198,6 +201,7 @@ def block_latex(gravity: str = "true-position", fixed_base: bool = True) -> dict
     dict
         ``(matrix, row block, column block)`` -> LaTeX of the 3x3 block.
     """
+    fixed_base = check_flag("fixed_base", fixed_base)
     d = derive(gravity)
     S = symbols()
     sub = {S["w"][0]: 0} if fixed_base else {}

@@ -178,7 +178,7 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
         for part in filter(None, (p.strip() for p in str(scale_factor).split(","))):
             m = re.fullmatch(r"(accel|gyro)=" + _NUM + r"(ppm)?", part)
             if not m:
-                raise ValueError(f"scale-factor must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
+                raise ValueError(f"scale_factor (--scale-factor) must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
             key = "accel_scale" if m.group(1) == "accel" else "gyro_scale"
             if key in kw:
                 raise ValueError(f"scale-factor gives {m.group(1)!r} twice")
@@ -191,15 +191,17 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
     if gnss_markov:
         m = re.fullmatch(_NUM + r"m:" + _NUM + r"(s|min|h)", str(gnss_markov).strip())
         if not m:
-            raise ValueError(f"gnss-markov must be 'SIGMAm:TAU' with TAU in s, min or h, e.g. '0.3m:30min', "
+            raise ValueError(f"gnss_markov (--gnss-markov) must be 'SIGMAm:TAU' with TAU in s, min or h, e.g. '0.3m:30min', "
                              f"got {gnss_markov!r}")
         kw["gnss_sigma"] = float(m.group(1))
         kw["gnss_tau"] = float(m.group(2)) * _TIME_UNITS[m.group(3)]
-    if gnss_velocity not in (None, ""):
+    if isinstance(gnss_velocity, (bool, np.bool_)):
+        raise ValueError(f"gnss_velocity must be a number in [0, 1e3] m/s or its text, got {gnss_velocity!r}")
+    if gnss_velocity is not None and not (isinstance(gnss_velocity, str) and gnss_velocity == ""):
         try:
             kw["gnss_velocity"] = float(gnss_velocity)
         except (TypeError, ValueError):
-            raise ValueError(f"gnss-velocity must be a number in [0, 1e3] m/s, got {gnss_velocity!r}") from None
+            raise ValueError(f"gnss_velocity (--gnss-velocity) must be a number in [0, 1e3] m/s, got {gnss_velocity!r}") from None
     return ImuErrors(**kw)
 
 

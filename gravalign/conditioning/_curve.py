@@ -48,7 +48,7 @@ from gravalign._params import Experiment, check_experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision, working_digits
 from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost, estimate_pass
 from gravalign.conditioning._arb import PrecisionLost, _curve_at, _normalise
-from gravalign.validation import RANGES, check_count, check_digits, check_range
+from gravalign.validation import RANGES, check_count, check_digits, check_flag, check_range
 
 
 @dataclass(frozen=True)
@@ -267,6 +267,7 @@ def mu_enclosure(exp: Experiment, N: int, h: float = 100.0, dps: int = 50, norma
     check_experiment(exp)
     N = check_count("N", N, minimum=2, maximum=10_000)
     h = check_range("h", h, *RANGES["h"])
+    normalised = check_flag("normalised", normalised)
     work = working_digits(check_digits("dps", dps))
     check_budget(f"N = {N} at dps = {dps}", estimate_cost([N], dps), 0.0, "ask for smaller N or fewer digits")
     m = continuous_model(exp, Precision(work))

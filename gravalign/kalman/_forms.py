@@ -13,6 +13,7 @@ from typing import Callable
 from gravalign.kalman._arb import arb_run, parse_mp_form
 from gravalign.kalman._covariance import _run_covariance
 from gravalign.kalman._sqrt import _run_sqrt
+from gravalign.validation import check_flag
 
 
 @dataclass(frozen=True)
@@ -83,6 +84,7 @@ def parse_form(form, float64_only: bool = False, why: str = "") -> tuple[Form, i
     >>> parse_form("sqrt")[0].float64
     True
     """
+    float64_only = check_flag("float64_only", float64_only)
     allowed = FLOAT64_FORMS if float64_only else FLOAT64_FORMS + ("mpNN",)
     msg = (f"form must be {'a float64 form, ' if float64_only else ''}one of {', '.join(map(repr, allowed))}"
            + (f" ({why})" if why else ""))

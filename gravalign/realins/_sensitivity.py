@@ -28,7 +28,7 @@ from gravalign.realins._design import G_NAMES
 from gravalign.realins._solver import solve_attitude_sigma
 from gravalign.realins._tide_effect import tide_effect
 from gravalign.units import ARCSEC, DEG_PER_RTH, MGAL, PPM
-from gravalign.validation import check_positive, check_range
+from gravalign.validation import check_flag, check_positive, check_range
 
 #: (key, label, what changes): the one-at-a-time changes of :func:`sensitivity`
 SENSITIVITY_CASES = (
@@ -167,8 +167,10 @@ def case_run(exp: Experiment, key: str, attitude_sigma: float, rotation="z180x18
     limited : (3,) tuple of bool
         Prior-limited marks (all False without ``marks``).
     """
-    if key not in SENSITIVITY_KEYS:
+    check_experiment(exp)
+    if not isinstance(key, str) or key not in SENSITIVITY_KEYS:
         raise ValueError(f"key must be one of {SENSITIVITY_KEYS}, got {key!r}")
+    marks = check_flag("marks", marks)
     change = next(c for k, _, c in SENSITIVITY_CASES if k == key)
     if change.get("wgs84"):
         from gravalign.gravity import normal_experiment
@@ -231,6 +233,7 @@ def sensitivity(exp: Experiment | None = None, rotation="z180x180:30min", varian
     Sensitivity
     """
     exp = Experiment.paper() if exp is None else check_experiment(exp)
+    marks, tide = check_flag("marks", marks), check_flag("tide", tide)
     hours = check_positive("hours", hours)
     target = check_range("target", target, 1e-15, 1.0)
     solver_g = None
