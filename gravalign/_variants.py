@@ -79,6 +79,8 @@ def register_variant(v: Variant) -> Variant:
     Variant
         ``v``.
     """
+    if not isinstance(v, Variant):
+        raise ValueError(f"v must be a Variant (gravalign.Variant(name, description, ...)), got {type(v).__name__}")
     if v.name in VARIANTS:
         raise ValueError(f"variant {v.name!r} is already registered")
     VARIANTS[v.name] = v

@@ -14,12 +14,12 @@ import numpy as np
 from gravalign._discretisation import discrete_model
 from gravalign._frames import STATE_NAMES_3D, state_index
 from gravalign._model import continuous_model
-from gravalign._params import Experiment
+from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
 from gravalign.budget import check_budget, estimate_run, steps_for_hours
 from gravalign.kalman import FilterRun, covariance_run, filter_data, simulate_linear
 from gravalign.simulation import GRAVITY_MODES, markov_sensor_errors, simulate
-from gravalign.validation import check_choice, check_positive
+from gravalign.validation import check_choice, check_positive, check_range
 
 __all__ = ["KalmanResult", "run_experiment", "SchulerStudy", "schuler_study", "TRUTHS"]
 
@@ -208,6 +208,12 @@ def schuler_study(exp: Experiment, g_east: float = 1e-4, hours: float = 6.0) -> 
     """
     import scipy.linalg
 
+    check_experiment(exp)
+    g_east = check_range("g_east", g_east, -1.0, 1.0)
+    hours = check_positive("hours", hours)
+    # two simulator runs (horizontal, vertical) at dt <= 5 s: ~200 us a substep (4 RK4 stages)
+    check_budget(f"hours = {hours:g}", 2 * 2e-4 * hours * 3600 / min(exp.h, 5.0),
+                 2 * 8.0 * 40 * hours * 3600 / exp.h, "ask for fewer hours")
     t = np.linspace(0, hours * 3600, 361)
     horizontal = {}
     for var, dims, lab in (("derived", 3, "eq. (5): G = const, no Schuler loop"),

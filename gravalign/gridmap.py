@@ -131,6 +131,17 @@ def grid_map(fn, points, executor: Executor | str | None = None) -> list:
     list
         The results, in the order of ``points``.
     """
+    if not callable(fn):
+        raise ValueError(f"fn must be a callable (a module-level function), got {type(fn).__name__}")
+    if isinstance(points, (str, bytes, dict, set, frozenset)) or not hasattr(points, "__iter__"):
+        raise ValueError(f"points must be a list of dicts (keyword arguments of each call), "
+                         f"got {type(points).__name__} {points!r:.60}")
+    points = list(points)
+    for i, p in enumerate(points):
+        if not isinstance(p, dict):
+            raise ValueError(f"points[{i}] must be a dict of keyword arguments, got {type(p).__name__} {p!r:.40}")
+    if not (executor is None or executor == "serial" or isinstance(executor, Executor)):
+        raise ValueError(f"executor must be an Executor, 'serial' or None, got {type(executor).__name__} {executor!r:.40}")
     jobs = [(fn, p) for p in points]
     if executor == "serial":
         executor = None

@@ -15,9 +15,11 @@ import flint
 import numpy as np
 
 from gravalign._arb import arb_context, arb_to_mpf, to_arb_mat
-from gravalign.kalman._linalg import FilterBreakdown
+from gravalign._discretisation import as_schedule
+from gravalign.budget import check_budget, estimate_run
+from gravalign.kalman._linalg import FilterBreakdown, _check_P0
 from gravalign.kalman._result import FilterRun
-from gravalign.validation import check_digits
+from gravalign.validation import check_choice, check_count, check_digits
 
 
 def parse_mp_form(form: str) -> int:
@@ -96,6 +98,15 @@ def arb_run(schedule, P0, steps: int, form: str = "mp50", progress=None, on_fail
         digits, as in the deterministic model, whose exact S is singular at cycle 4.
     """
     digits = parse_mp_form(form)
+    try:
+        schedule = as_schedule(schedule)
+    except ValueError:
+        raise ValueError(f"schedule must be a DiscreteModel or a ModelSchedule, got {type(schedule).__name__}") from None
+    steps = check_count("steps", steps, minimum=1)
+    on_failure = check_choice("on_failure", on_failure, ("raise", "stop"))
+    P0 = _check_P0(P0, schedule.n)
+    check_budget(f"steps = {steps} with form {form!r}", *estimate_run(schedule.n, schedule.models[0].H.shape[0],
+                                                                      steps, form, False), "ask for fewer steps")
     sch = schedule.at_precision(digits)
     n = sch.n
     seq = sch.segments(steps)

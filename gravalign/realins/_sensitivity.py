@@ -171,6 +171,7 @@ def case_run(exp: Experiment, key: str, attitude_sigma: float, rotation="z180x18
     if not isinstance(key, str) or key not in SENSITIVITY_KEYS:
         raise ValueError(f"key must be one of {SENSITIVITY_KEYS}, got {key!r}")
     marks = check_flag("marks", marks)
+    attitude_sigma = check_range("attitude_sigma", attitude_sigma, 1e-12, 1.0)
     change = next(c for k, _, c in SENSITIVITY_CASES if k == key)
     if change.get("wgs84"):
         from gravalign.gravity import normal_experiment
