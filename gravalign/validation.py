@@ -274,6 +274,12 @@ LOOP_RANGES = {
 
 # ---------------------------------------------------------------- arrays, sequences, flags (issue #18)
 
+def _brief(x, n: int = 60) -> str:
+    """``repr(x)`` on one line, at most ``n`` characters (a message is one line)."""
+    r = " ".join(repr(x).split())
+    return r if len(r) <= n else r[:n - 3] + "..."
+
+
 def _bad_scalar(v) -> str:
     """What is wrong with one element of a user's array ('' if it is a real number)."""
     if isinstance(v, (bool, np.bool_)):
@@ -329,7 +335,7 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "",
     ValueError: P0 must be an array of real numbers, got a boolean (True) inside it
     """
     if x is None or isinstance(x, (str, bytes, bool, np.bool_, set, frozenset, dict)):
-        raise ValueError(f"{name} must be an array of real numbers, got {type(x).__name__} {x!r:.60}")
+        raise ValueError(f"{name} must be an array of real numbers, got {type(x).__name__} {_brief(x, 60)}")
     if isinstance(x, np.ndarray) and x.dtype.kind in "iuf":
         a = x
     else:
@@ -349,7 +355,7 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "",
                     raise ValueError(f"{name} must be a rectangular array of real numbers (ragged nesting found)")
                 why = _bad_scalar(v)
                 if why:
-                    raise ValueError(f"{name} must be an array of real numbers, got {why} ({v!r:.40}) inside it")
+                    raise ValueError(f"{name} must be an array of real numbers, got {why} ({_brief(v, 40)}) inside it")
         try:
             a = a.astype(float)
         except (TypeError, ValueError, OverflowError):
@@ -384,7 +390,7 @@ def check_counts(name: str, xs, minimum: int = 0, maximum: int | None = None) ->
     """
     if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
             (isinstance(xs, np.ndarray) and xs.ndim != 1):
-        raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {xs!r:.60}")
+        raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {_brief(xs, 60)}")
     return tuple(check_count(f"{name}[{i}]", x, minimum=minimum, maximum=maximum) for i, x in enumerate(xs))
 
 
@@ -401,7 +407,7 @@ def check_flag(name: str, x) -> bool:
     bool
     """
     if not isinstance(x, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {x!r:.60}")
+        raise ValueError(f"{name} must be True or False, got {_brief(x, 60)}")
     return bool(x)
 
 
@@ -424,7 +430,7 @@ def check_names(name: str, names) -> tuple:
     out = tuple(names)
     for i, nm in enumerate(out):
         if not isinstance(nm, str):
-            raise ValueError(f"{name}[{i}] must be a string, got {nm!r:.40}")
+            raise ValueError(f"{name}[{i}] must be a string, got {_brief(nm, 40)}")
     return out
 
 
@@ -457,7 +463,7 @@ def check_instance(name: str, x, types, what: str = ""):
         if not what:
             ts = types if isinstance(types, tuple) else (types,)
             what = "a " + " or ".join(t.__name__ for t in ts)
-        raise ValueError(f"{name} must be {what}, got {type(x).__name__} {x!r:.60}")
+        raise ValueError(f"{name} must be {what}, got {type(x).__name__} {_brief(x)}")
     return x
 
 
@@ -515,7 +521,7 @@ def check_reals(name: str, xs, lo: float = -math.inf, hi: float = math.inf, mini
     if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
             (isinstance(xs, np.ndarray) and xs.ndim != 1):
         raise ValueError(f"{name} must be a sequence of real numbers (list, tuple or 1-D array), "
-                         f"got {type(xs).__name__} {xs!r:.60}")
+                         f"got {type(xs).__name__} {_brief(xs, 60)}")
     if len(xs) < minimum:
         raise ValueError(f"{name} must hold at least {minimum} number(s), got {len(xs)}")
     out = []

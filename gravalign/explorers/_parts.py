@@ -58,7 +58,7 @@ class Control:
                     (isinstance(v, (float, np.floating)) and not np.isfinite(v)):
                 raise ValueError(f"control {self.name!r}: values[{i}] must be a finite real number or a name, got {v!r}")
         if not self.values:
-            raise ValueError(f"control {self.name!r} needs at least one value")
+            raise ValueError(f"control {self.name!r}: values must hold at least one value")
         if self.default is not None and self.default not in self.values:
             raise ValueError(f"control {self.name!r}: default {self.default!r} is not among {self.values}")
         if self.labels is not None and len(self.labels) != len(self.values):

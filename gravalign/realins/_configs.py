@@ -54,10 +54,7 @@ class AidConfig:
         if not isinstance(self.label, str):
             raise ValueError(f"label must be a string, got {self.label!r:.40}")
         if self.rotation is not None:
-            if not isinstance(self.rotation, str):
-                raise ValueError(f"rotation must be a spec 'KIND:DWELL' (e.g. 'z180:30min') or None, "
-                                 f"got {self.rotation!r:.40}")
-            parse_rotation(self.rotation)
+            parse_rotation(self.rotation)            # a spec or a RotationSchedule
         check_aids(self.aids)
         if isinstance(self.aids, str):             # one spec, not a sequence of letters
             object.__setattr__(self, "aids", (self.aids,))
