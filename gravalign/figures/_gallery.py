@@ -19,7 +19,7 @@ from gravalign.figures._paper import FIGURE_NUMBERS, fig1, fig_errors, fig_sigma
 from gravalign.figures._study import convergence_plot, schuler_comparison, singular_value_vs_latitude
 from gravalign.observability import smallest_singular_values
 from gravalign.simulation import VARIANT_OF_GRAVITY, convergence_study
-from gravalign.validation import check_count, check_positive
+from gravalign.validation import check_count, check_flag, check_positive
 
 #: file stems written by :func:`write_figures` (the extras last)
 FIGURE_NAMES = ("fig1_conditioning", "fig2_errors_g", "fig3_errors_dq", "fig4_errors_beta", "fig5_sigma_g",
@@ -142,6 +142,7 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
         raise ValueError(f"exp must be an Experiment or None, got {type(exp).__name__}")
     if not callable(progress):
         raise ValueError(f"progress must be callable, got {progress!r}")
+    extras = check_flag("extras", extras)
     exp = exp or Experiment.paper(variant=variant)
     steps = steps_for_hours(hours, exp.h)
     n = 18 if exp.dims == 3 else 14
