@@ -247,3 +247,29 @@ def test_rotation_dwell_and_prior_type_are_refused_by_name():
         parse_rotation("z180:1e300h")
     with pytest.raises(ValueError, match="prior must be a gravalign.Prior"):
         ga.experiments.run_experiment(prior=1)
+
+
+@pytest.mark.parametrize("call,needle", [
+    (lambda v: v.check_reals("latitudes", "45"), "latitudes must be a sequence of real numbers"),
+    (lambda v: v.check_reals("latitudes", [0.0, True]), "latitudes[1] must be a real number"),
+    (lambda v: v.check_reals("latitudes", [0.0, 91.0], -90, 90), "latitudes[1] must lie in [-90, 90]"),
+    (lambda v: v.check_reals("latitudes", []), "latitudes must hold at least 1"),
+    (lambda v: v.check_choices("cases", "tilt", ("tilt",)), "cases must be a sequence of names"),
+    (lambda v: v.check_choices("cases", ["zz"], ("tilt",)), "cases[0] must be one of 'tilt'"),
+    (lambda v: v.check_instance("config", "a", dict, "a dict"), "config must be a dict, got str 'a'"),
+    (lambda v: v.check_instance("n", True, int), "n must be a int"),
+    (lambda v: v.check_real_array("sigma", [1.0, math.inf], allow_nan=True), "sigma must be finite or NaN"),
+])
+def test_sequence_and_type_checks_name_the_parameter(call, needle):
+    from gravalign import validation
+    with pytest.raises(ValueError) as ei:
+        call(validation)
+    assert needle in str(ei.value) and "\n" not in str(ei.value)
+
+
+def test_nan_allowed_where_asked_and_messages_stay_on_one_line():
+    from gravalign import validation
+    assert np.isnan(validation.check_real_array("sigma", [1.0, math.nan], allow_nan=True)[1])
+    with pytest.raises(ValueError) as ei:
+        validation.check_instance("m", np.eye(3), str, "a string")
+    assert "\n" not in str(ei.value)
