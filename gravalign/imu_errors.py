@@ -48,7 +48,7 @@ import numpy as np
 
 from gravalign._frames import fixed_base_vectors, skew
 from gravalign.units import DEG_PER_RTH, PPM
-from gravalign.validation import check_range
+from gravalign.validation import check_instance, check_range, check_real_array, check_seed
 
 __all__ = [
     "IMU_STATE_GROUPS",
@@ -178,7 +178,7 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
         for part in filter(None, (p.strip() for p in str(scale_factor).split(","))):
             m = re.fullmatch(r"(accel|gyro)=" + _NUM + r"(ppm)?", part)
             if not m:
-                raise ValueError(f"scale-factor must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
+                raise ValueError(f"scale_factor (--scale-factor) must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
             key = "accel_scale" if m.group(1) == "accel" else "gyro_scale"
             if key in kw:
                 raise ValueError(f"scale-factor gives {m.group(1)!r} twice")
@@ -191,15 +191,17 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
     if gnss_markov:
         m = re.fullmatch(_NUM + r"m:" + _NUM + r"(s|min|h)", str(gnss_markov).strip())
         if not m:
-            raise ValueError(f"gnss-markov must be 'SIGMAm:TAU' with TAU in s, min or h, e.g. '0.3m:30min', "
+            raise ValueError(f"gnss_markov (--gnss-markov) must be 'SIGMAm:TAU' with TAU in s, min or h, e.g. '0.3m:30min', "
                              f"got {gnss_markov!r}")
         kw["gnss_sigma"] = float(m.group(1))
         kw["gnss_tau"] = float(m.group(2)) * _TIME_UNITS[m.group(3)]
-    if gnss_velocity not in (None, ""):
+    if isinstance(gnss_velocity, (bool, np.bool_)):
+        raise ValueError(f"gnss_velocity must be a number in [0, 1e3] m/s or its text, got {gnss_velocity!r}")
+    if gnss_velocity is not None and not (isinstance(gnss_velocity, str) and gnss_velocity == ""):
         try:
             kw["gnss_velocity"] = float(gnss_velocity)
         except (TypeError, ValueError):
-            raise ValueError(f"gnss-velocity must be a number in [0, 1e3] m/s, got {gnss_velocity!r}") from None
+            raise ValueError(f"gnss_velocity (--gnss-velocity) must be a number in [0, 1e3] m/s, got {gnss_velocity!r}") from None
     return ImuErrors(**kw)
 
 
@@ -333,7 +335,11 @@ def turn_between(M_prev, M_next):
     k : int
         0 (no turn), 1 (+90 deg) or 2 (+180 deg).
     """
-    A, B = np.array(M_prev, dtype=int), np.array(M_next, dtype=int)
+    A, B = (check_real_array(nm, M, shape=(3, 3)) for nm, M in (("M_prev", M_prev), ("M_next", M_next)))
+    for nm, M in (("M_prev", A), ("M_next", B)):
+        if not np.array_equal(M, np.round(M)) or not np.allclose(M @ M.T, np.eye(3)):
+            raise ValueError(f"{nm} must be a signed permutation matrix (integer entries, orthogonal), got {M.tolist()}")
+    A, B = A.astype(int), B.astype(int)
     R = B @ A.T
     tr = int(np.trace(R))
     if tr == 3:
@@ -396,6 +402,10 @@ def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:
     -------
     ImuTruth
     """
+    check_instance("imu", imu, ImuErrors, "an ImuErrors")
+    seed = check_seed(seed)
+    if seed >= 2 ** 63 - 1:
+        raise ValueError(f"seed must lie in [0, 2^63 - 2] (seed + 1 seeds the noise), got {seed}")
     rng = np.random.default_rng(seed)
     sa = tuple(float(x) for x in imu.accel_scale * rng.standard_normal(3))
     sg = tuple(float(x) for x in imu.gyro_scale * rng.standard_normal(3))

@@ -16,6 +16,7 @@ __all__ = [
     "check_finite", "check_positive", "check_nonnegative", "check_range", "check_digits", "check_count",
     "check_choice", "check_seed",
     "check_real_array", "check_counts", "check_flag", "check_names",
+    "check_instance", "check_choices", "check_reals",
     "RANGES", "DPS_MAX",
 ]
 
@@ -273,6 +274,12 @@ LOOP_RANGES = {
 
 # ---------------------------------------------------------------- arrays, sequences, flags (issue #18)
 
+def _brief(x, n: int = 60) -> str:
+    """``repr(x)`` on one line, at most ``n`` characters (a message is one line)."""
+    r = " ".join(repr(x).split())
+    return r if len(r) <= n else r[:n - 3] + "..."
+
+
 def _bad_scalar(v) -> str:
     """What is wrong with one element of a user's array ('' if it is a real number)."""
     if isinstance(v, (bool, np.bool_)):
@@ -291,7 +298,8 @@ def _bad_scalar(v) -> str:
     return ""
 
 
-def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "") -> np.ndarray:
+def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "",
+                     allow_nan: bool = False) -> np.ndarray:
     """``x`` as a finite float array; booleans, strings, complex numbers, None and ragged
     nestings are refused anywhere inside it, and the shape is checked.
 
@@ -305,6 +313,8 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
         Required shape; an entry None matches any length (e.g. ``(None, 6)``).
     labels : str
         How the message writes the shape, e.g. ``"(K+1, m) = (361, 6)"`` (default: ``shape``).
+    allow_nan : bool
+        Accept NaN entries (e.g. the sigmas of a run stopped at a breakdown); inf is refused.
 
     Returns
     -------
@@ -325,7 +335,7 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
     ValueError: P0 must be an array of real numbers, got a boolean (True) inside it
     """
     if x is None or isinstance(x, (str, bytes, bool, np.bool_, set, frozenset, dict)):
-        raise ValueError(f"{name} must be an array of real numbers, got {type(x).__name__} {x!r:.60}")
+        raise ValueError(f"{name} must be an array of real numbers, got {type(x).__name__} {_brief(x, 60)}")
     if isinstance(x, np.ndarray) and x.dtype.kind in "iuf":
         a = x
     else:
@@ -345,7 +355,7 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
                     raise ValueError(f"{name} must be a rectangular array of real numbers (ragged nesting found)")
                 why = _bad_scalar(v)
                 if why:
-                    raise ValueError(f"{name} must be an array of real numbers, got {why} ({v!r:.40}) inside it")
+                    raise ValueError(f"{name} must be an array of real numbers, got {why} ({_brief(v, 40)}) inside it")
         try:
             a = a.astype(float)
         except (TypeError, ValueError, OverflowError):
@@ -354,7 +364,10 @@ def check_real_array(name: str, x, shape: tuple | None = None, labels: str = "")
     if shape is not None and (a.ndim != len(shape) or any(s is not None and s != d for s, d in zip(shape, a.shape))):
         want = labels or "(" + ", ".join("any" if s is None else str(s) for s in shape) + ")"
         raise ValueError(f"{name} must have shape {want}, got {a.shape}")
-    if not np.all(np.isfinite(a)):
+    if allow_nan:
+        if np.any(np.isinf(a)):
+            raise ValueError(f"{name} must be finite or NaN (inf found)")
+    elif not np.all(np.isfinite(a)):
         raise ValueError(f"{name} must be finite (NaN or inf found)")
     return a
 
@@ -377,7 +390,7 @@ def check_counts(name: str, xs, minimum: int = 0, maximum: int | None = None) ->
     """
     if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
             (isinstance(xs, np.ndarray) and xs.ndim != 1):
-        raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {xs!r:.60}")
+        raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {_brief(xs, 60)}")
     return tuple(check_count(f"{name}[{i}]", x, minimum=minimum, maximum=maximum) for i, x in enumerate(xs))
 
 
@@ -394,7 +407,7 @@ def check_flag(name: str, x) -> bool:
     bool
     """
     if not isinstance(x, (bool, np.bool_)):
-        raise ValueError(f"{name} must be True or False, got {x!r:.60}")
+        raise ValueError(f"{name} must be True or False, got {_brief(x, 60)}")
     return bool(x)
 
 
@@ -417,5 +430,104 @@ def check_names(name: str, names) -> tuple:
     out = tuple(names)
     for i, nm in enumerate(out):
         if not isinstance(nm, str):
-            raise ValueError(f"{name}[{i}] must be a string, got {nm!r:.40}")
+            raise ValueError(f"{name}[{i}] must be a string, got {_brief(nm, 40)}")
     return out
+
+
+def check_instance(name: str, x, types, what: str = ""):
+    """``x`` if it is an instance of ``types``; else a ``ValueError`` naming ``name``.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    x : object
+    types : type or tuple of types
+    what : str
+        How the message writes the expected kind (default: the types' names).
+
+    Returns
+    -------
+    object
+        ``x``.
+
+    Examples
+    --------
+    >>> check_instance("n", "3", int, "an int")
+    Traceback (most recent call last):
+    ...
+    ValueError: n must be an int, got str '3'
+    """
+    if not isinstance(x, types) or isinstance(x, (bool, np.bool_)) and bool not in (
+            types if isinstance(types, tuple) else (types,)):
+        if not what:
+            ts = types if isinstance(types, tuple) else (types,)
+            what = "a " + " or ".join(t.__name__ for t in ts)
+        raise ValueError(f"{name} must be {what}, got {type(x).__name__} {_brief(x)}")
+    return x
+
+
+def check_choices(name: str, xs, choices, minimum: int = 1) -> tuple:
+    """An ordered sequence whose every entry is one of ``choices`` (checked as ``name[i]``);
+    a single string, a set or a non-sequence is refused.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    xs : sequence of str
+    choices : sequence of str
+    minimum : int
+        Fewest entries.
+
+    Returns
+    -------
+    tuple of str
+    """
+    if isinstance(xs, (str, bytes)):
+        raise ValueError(f"{name} must be a sequence of names (one of {', '.join(map(repr, choices))}), "
+                         f"got the string {xs!r}")
+    out = check_names(name, xs)
+    if len(out) < minimum:
+        raise ValueError(f"{name} must hold at least {minimum} of {', '.join(map(repr, choices))}, got none")
+    for i, x in enumerate(out):
+        check_choice(f"{name}[{i}]", x, choices)
+    return out
+
+
+def check_reals(name: str, xs, lo: float = -math.inf, hi: float = math.inf, minimum: int = 1) -> tuple:
+    """A non-empty ordered sequence of real numbers (list, tuple, 1-D array), each finite and in
+    ``[lo, hi]`` (checked as ``name[i]``); a string, a set or a single number is refused.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name, quoted by the error message.
+    xs : sequence of real numbers
+    lo, hi : float
+        Inclusive bounds of every entry.
+    minimum : int
+        Fewest entries.
+
+    Returns
+    -------
+    tuple of float
+
+    Examples
+    --------
+    >>> check_reals("latitudes", [0, 45.0])
+    (0.0, 45.0)
+    """
+    if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
+            (isinstance(xs, np.ndarray) and xs.ndim != 1):
+        raise ValueError(f"{name} must be a sequence of real numbers (list, tuple or 1-D array), "
+                         f"got {type(xs).__name__} {_brief(xs, 60)}")
+    if len(xs) < minimum:
+        raise ValueError(f"{name} must hold at least {minimum} number(s), got {len(xs)}")
+    out = []
+    for i, x in enumerate(xs):
+        v = _as_float(f"{name}[{i}]", x)
+        if not lo <= v <= hi:
+            raise ValueError(f"{name}[{i}] must lie in [{lo:g}, {hi:g}], got {v!r}")
+        out.append(v)
+    return tuple(out)
