@@ -150,6 +150,17 @@ def cases():
           "exp": {"str": "paper", "num": 1}}, {}),
         ("steps_for_hours", budget.steps_for_hours, dict(hours=1.0, h=20.0),
          {"hours": scalars(0.0, -1.0, 1e-15), "h": scalars(0.0)}, {}),
+        ("psd_factor", ga.kalman.psd_factor, dict(Q=np.eye(3)),
+         {"Q": {"str": "Q", "none": None, "bool": True, "complex_array": np.eye(3) + 1j, "nan_array": np.eye(3) * np.nan,
+                "str_inside": [["1", 0, 0], [0, 1, 0], [0, 0, 1]], "not_square": np.ones((2, 3)), "vector": np.ones(3)}}, {}),
+        ("innovation_rcond", ga.kalman.innovation_rcond, dict(S=np.eye(6)),
+         {"S": {"str": "S", "none": None, "bool_array": np.eye(6, dtype=bool), "inf_array": np.eye(6) * np.inf,
+                "not_square": np.ones((6, 5)), "empty": np.zeros((0, 0)), "ragged": [[1.0, 2.0], [3.0]]}}, {}),
+        ("gram_blocks", conditioning.gram_blocks, dict(Phi=np.eye(18), H=np.eye(6, 18), N=2, work_dps=30),
+         {"N": scalars(-1, 2.5, 10 ** 7), "work_dps": scalars(3, 10 ** 6), "every": {"zero": 0, "str": "1", "frac": 1.5},
+          "Phi": {"not_square": np.ones((18, 17)), "vector": np.ones(18)}, "H": {"columns": np.ones((6, 17))}}, {}),
+        ("float64_condition normalised", conditioning.float64_condition, dict(exp=e, Ns=[3], normalised=False),
+         {"normalised": {"str": "yes", "num": 1, "none": None}}, {}),
     ] + more_cases(e, dm, P0, run)
 
 

@@ -125,7 +125,24 @@ def test_shorter_horizon_is_the_first_part_of_a_longer_run():
     exp = ga.Experiment.paper(h=60.0)
     from gravalign.explorers._live import _sigma_run
     _sigma_run(exp, 600)
-    t, sigma, names = _sigma_run(exp, 300)
+    t, sigma, names, failed = _sigma_run(exp, 300)
     dm = ga.discrete_model(exp)
     run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), 300)
     assert np.array_equal(sigma, run.sigma) and np.array_equal(t, run.t) and names == tuple(dm.state_names)
+    assert failed is None and run.failed_at is None
+
+
+def test_sigma_figure_noise_free_gnss_stops_and_says_so():
+    """sigma_q = 0 is in the README's range: the float64 filter stops where S is singular; the
+    figure ends its curves there and says why, instead of raising."""
+    fig = widgets.sigma_figure(sigma_q=0.0, hours=1.0)
+    assert "filter stopped at cycle" in fig.axes[0].get_title()
+    ys = np.concatenate([np.asarray(ln.get_ydata(), float) for ln in _lines(fig)])
+    assert np.isnan(ys).any() and np.isfinite(ys).any()
+
+
+def test_sigma_figure_refuses_a_horizon_beyond_the_budget_naming_hours():
+    with pytest.raises(ValueError, match=r"hours = 1e\+09"):
+        widgets.sigma_figure(hours=1e9)
+    with pytest.raises(ValueError, match="hours"):
+        widgets.sigma_figure(hours=-1.0)

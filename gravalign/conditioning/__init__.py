@@ -3,8 +3,8 @@
 Parts (private): ``_curve`` (:func:`condition_curve`, the certified enclosure), ``_arb`` (the Arb
 Gram update and its certification), ``_float64`` (the float64 algorithms beside it).
 """
-from gravalign.conditioning._arb import PrecisionLost, gram_blocks
-from gravalign.conditioning._curve import N_MAX, ConditioningResult, condition_curve, mu_enclosure, parse_N, spec_range
+from gravalign.conditioning._arb import N_MAX, PrecisionLost, gram_blocks
+from gravalign.conditioning._curve import ConditioningResult, condition_curve, mu_enclosure, parse_N, spec_range
 from gravalign.conditioning._float64 import (
     LG_MU_FLOAT64_MAX,
     STACK_N_MAX,

@@ -18,8 +18,13 @@ from gravalign._discretisation import discretise
 from gravalign._lapack import sym_eigvals
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
-from gravalign._precision import Precision
+from gravalign._precision import WORK_DIGITS_MAX, Precision
 from gravalign.budget import register_probe
+from gravalign.validation import check_count, check_digits
+
+#: largest N of Fig. 1 (and of a Gram update) this library accepts (time is estimated and
+#: refused well before)
+N_MAX = 1_000_000
 
 
 def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
@@ -43,7 +48,27 @@ def gram_blocks(Phi, H, N: int, work_dps: int, every: int | None = None):
     Yields
     ------
     (k, G_k) : (int, flint.arb_mat (n, n))
+
+    Raises
+    ------
+    ValueError
+        At the call (not at the first step): Phi not square, H not (m, n), N, work_dps or
+        every out of range.
     """
+    Phi_a, H_a = np.asarray(Phi, dtype=object), np.asarray(H, dtype=object)
+    if Phi_a.ndim != 2 or Phi_a.shape[0] != Phi_a.shape[1] or Phi_a.shape[0] == 0:
+        raise ValueError(f"Phi must be a square (n, n) array, got shape {Phi_a.shape}")
+    if H_a.ndim != 2 or H_a.shape[1] != Phi_a.shape[0] or H_a.shape[0] == 0:
+        raise ValueError(f"H must be an (m, n) array with n = {Phi_a.shape[0]}, got shape {H_a.shape}")
+    N = check_count("N", N, minimum=0, maximum=N_MAX)
+    work_dps = check_digits("work_dps", work_dps, minimum=16, maximum=WORK_DIGITS_MAX)
+    if every is not None:
+        every = check_count("every", every, minimum=1)
+    return _gram_steps(Phi, H, N, work_dps, every)
+
+
+def _gram_steps(Phi, H, N, work_dps, every):
+    """The generator of :func:`gram_blocks` (arguments checked)."""
     with arb_context(work_dps):
         P = to_arb_mat(Phi)
         B = to_arb_mat(H)
@@ -115,7 +140,7 @@ def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress):
     want = set(Ns)
     orig, norm = [], []
     last_ok = None
-    for k, G in gram_blocks(d_Phi, d_H, Ns[-1], work):
+    for k, G in _gram_steps(d_Phi, d_H, Ns[-1], work, None):
         if k in want:
             with arb_context(work):
                 lg_r = max(_lg_rel_radius(G), -work)

@@ -47,7 +47,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision, working_digits
 from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost, estimate_pass
-from gravalign.conditioning._arb import PrecisionLost, _curve_at, _normalise
+from gravalign.conditioning._arb import N_MAX, PrecisionLost, _curve_at, _normalise
 from gravalign.validation import RANGES, check_count, check_digits, check_flag, check_range
 
 
@@ -87,8 +87,6 @@ class ConditioningResult:
                 "dims": self.dims, "dps": self.dps}
 
 
-#: largest N of Fig. 1 this library accepts (time is estimated and refused well before)
-N_MAX = 1_000_000
 
 
 def parse_N(spec: str) -> list[int]:

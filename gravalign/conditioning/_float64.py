@@ -16,7 +16,7 @@ import numpy as np
 from gravalign._discretisation import discretise
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
-from gravalign.validation import RANGES, check_count, check_range
+from gravalign.validation import RANGES, check_count, check_flag, check_range
 
 #: lg mu of the unit-column operator beyond which float64 cannot tell it from singular
 LG_MU_FLOAT64_MAX = 15.0
@@ -104,6 +104,7 @@ def float64_condition(exp: Experiment, Ns, h: float = 100.0, normalised: bool = 
     if isinstance(Ns, (str, bytes)) or not isinstance(Ns, Iterable):
         raise ValueError(f"Ns must be an iterable of integers in [0, {STACK_N_MAX}], got {Ns!r}")
     Ns = [check_count(f"Ns[{i}]", k, minimum=0, maximum=STACK_N_MAX) for i, k in enumerate(Ns)]
+    normalised = check_flag("normalised", normalised)
     eps = np.finfo(float).eps
     out = {"N": list(Ns), "svd": [], "qr": [], "normal": []}
 

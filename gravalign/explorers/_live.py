@@ -24,11 +24,11 @@ import numpy as np
 
 import gravalign as ga
 from gravalign._params import SENSOR_GRADES, Experiment
-from gravalign.budget import steps_for_hours
+from gravalign.budget import check_budget, estimate_run, steps_for_hours
 from gravalign.conditioning import float64_condition
 from gravalign.figures import style
 from gravalign.gridmap import one_blas_thread
-from gravalign.validation import check_choice, check_range
+from gravalign.validation import check_choice, check_positive, check_range
 
 #: what a static page shows in place of the live widgets
 STATIC_NOTE = ("*A live explorer is here in a running notebook (download this chapter as .ipynb): "
@@ -205,13 +205,23 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     import gravalign as ga
     grade = check_choice("grade", grade, tuple(SENSOR_GRADES))
     exp = Experiment.paper(latitude=latitude, sigma_q=sigma_q, h=h, variant=variant, **SENSOR_GRADES[grade])
+    hours = check_positive("hours", hours)
     steps = steps_for_hours(hours, h)
-    t, sigma, names = _sigma_run(exp, steps)
+    check_budget(f"hours = {hours:g} at h = {exp.h:g} s ({steps} steps)",
+                 *estimate_run(len(ga.state_names(exp.dims)), 2 * exp.dims, steps, "sqrt", False),
+                 "ask for a shorter horizon or a longer step")
+    t, sigma, names, failed = _sigma_run(exp, steps)
     # on log axes the steps crowd to the right: LIVE_POINTS log-spaced ones (and the last) draw
     # the same picture at screen resolution for a fraction of the cost
     keep = np.unique(np.rint(np.logspace(0, np.log10(steps), LIVE_POINTS)).astype(int)) if steps > 1 else [1]
     keep = np.r_[0, keep]
-    return ga.figures.fig_sigmas(t[keep], sigma[keep], names, "g", exp)
+    fig = ga.figures.fig_sigmas(t[keep], sigma[keep], names, "g", exp)
+    if failed is not None and failed <= steps:
+        # a noise-free setting (sigma_q = 0 with deterministic sensors) makes S singular in
+        # float64: the curves end there, and the figure says so instead of raising
+        fig.axes[0].set_title(fig.axes[0].get_title() + f"\nfloat64 filter stopped at cycle {failed}: "
+                              "S singular (noise-free residuals); an mpNN form goes further", fontsize=8)
+    return fig
 
 
 #: covariance runs of the live sigma explorer: (Experiment, steps) -> (t, sigma, state names)
@@ -220,18 +230,19 @@ _RUNS_MAX = 16
 
 
 def _sigma_run(exp, steps):
-    """(t, sigma, names) of the square-root run over ``steps``; a run of the same experiment over
+    """(t, sigma, names, failed_at) of the square-root run over ``steps``; a run of the same experiment over
     more steps is sliced (a shorter horizon T is its first part: the filter is causal), and the
     last runs are kept, so moving T back or returning to a setting redraws at once."""
     longer = [k for k in _RUNS if k[0] == exp and k[1] >= steps]
     if longer:
-        t, sigma, names = _RUNS[min(longer, key=lambda k: k[1])]
-        return t[:steps + 1], sigma[:steps + 1], names
+        t, sigma, names, failed = _RUNS[min(longer, key=lambda k: k[1])]
+        return t[:steps + 1], sigma[:steps + 1], names, failed
     dm = ga.discrete_model(exp)
-    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt")
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names), steps, form="sqrt",
+                                   on_failure="stop")
     if len(_RUNS) >= _RUNS_MAX:
         _RUNS.pop(next(iter(_RUNS)))
-    _RUNS[(exp, steps)] = (run.t, run.sigma, tuple(dm.state_names))
+    _RUNS[(exp, steps)] = (run.t, run.sigma, tuple(dm.state_names), run.failed_at)
     return _RUNS[(exp, steps)]
 
 

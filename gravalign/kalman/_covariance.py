@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from gravalign.kalman._linalg import S_RCOND_MIN, FilterBreakdown, _health, _singular_S_message, innovation_rcond
+from gravalign.kalman._linalg import S_RCOND_MIN, FilterBreakdown, _health, _rcond, _singular_S_message
 from gravalign.kalman._result import FilterRun
 
 
@@ -58,7 +58,7 @@ def _run_covariance(sch, segs, seq, P0, steps: int, keep: bool, health: bool, on
             if not np.all(np.isfinite(Sinn)):
                 raise np.linalg.LinAlgError
             np.linalg.cholesky((Sinn + Sinn.T) / 2)
-            rc = innovation_rcond(Sinn)
+            rc = _rcond(Sinn)
             if not rc > S_RCOND_MIN:
                 if on_failure == "raise":
                     raise FilterBreakdown(_singular_S_message(form, k, sch.h, rc))

@@ -62,7 +62,9 @@ def psd_factor(Q) -> np.ndarray:
     -------
     (n, r) array
     """
-    Q = np.asarray(Q, dtype=float)
+    Q = check_real_array("Q", Q)
+    if Q.ndim != 2 or Q.shape[0] != Q.shape[1]:
+        raise ValueError(f"Q must be a square (n, n) array, got shape {Q.shape}")
     d = np.sqrt(np.where(np.diag(Q) > 0, np.diag(Q), 1.0))
     w, V = np.linalg.eigh(Q / np.outer(d, d))
     keep = w > 1e-15 * max(w.max(), 0.0) if w.max() > 0 else np.zeros(len(w), bool)
@@ -175,6 +177,14 @@ def innovation_rcond(S: np.ndarray) -> float:
     float
         In [-1, 1]; <= 0 for an indefinite or singular S.
     """
+    S = check_real_array("S", S)
+    if S.ndim != 2 or S.shape[0] != S.shape[1] or S.shape[0] == 0:
+        raise ValueError(f"S must be a non-empty square (m, m) array, got shape {S.shape}")
+    return _rcond(S)
+
+
+def _rcond(S: np.ndarray) -> float:
+    """:func:`innovation_rcond` of a checked float64 S (the filters' per-step test)."""
     d = np.sqrt(np.abs(np.diag(S)))
     if not np.all(d > 0):
         return 0.0
