@@ -97,11 +97,30 @@ _DONE = """() => {
 _ERRORS = "document.querySelectorAll('.jp-Notebook .jp-OutputArea-output[data-mime-type=\"application/vnd.jupyter.stderr\"]').length"
 
 
-def run_all(page, timeout_s: float = 600.0) -> float:
-    """Run all cells of the open notebook; seconds until every code cell has its count."""
-    page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
-    t0 = time.perf_counter()
-    page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+_STARTED = """() => [...document.querySelectorAll('.jp-Notebook .jp-CodeCell .jp-InputPrompt')]
+  .some(e => /^\\[(\\*|\\d+)\\]:$/.test(e.innerText.trim()))"""
+
+
+def run_all(page, timeout_s: float = 600.0, attempts: int = 3) -> float:
+    """Run all cells of the open notebook; seconds until every code cell has its count.
+
+    A click on the menu right after the page settles is sometimes lost (seen once in four runs:
+    no cell started); the command is given again, up to ``attempts`` times, until a cell has
+    started.
+    """
+    from playwright.sync_api import TimeoutError as PlaywrightTimeout
+    for attempt in range(attempts):
+        page.keyboard.press("Escape")                       # close a menu left open by a lost click
+        page.locator(".lm-MenuBar-itemLabel", has_text="Run").first.click()
+        t0 = time.perf_counter()
+        page.locator(".lm-Menu-itemLabel", has_text="Run All Cells").first.click()
+        try:
+            page.wait_for_function(_STARTED, timeout=30000, polling=200)
+            break
+        except PlaywrightTimeout:
+            print(f"Run All: no cell started after 30 s (attempt {attempt + 1})", file=sys.stderr, flush=True)
+    else:
+        raise RuntimeError(f"Run All Cells started no cell in {attempts} attempts")
     page.wait_for_function(_DONE, timeout=timeout_s * 1000, polling=200)
     return time.perf_counter() - t0
 
