@@ -17,10 +17,12 @@ import contextlib
 import os
 import pathlib
 import secrets
+import shutil
 import socket
 import statistics
 import subprocess
 import sys
+import tempfile
 import time
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -48,8 +50,12 @@ def jupyterlab():
     env = {**os.environ, "JUPYTER_CONFIG_PATH": str(ROOT / ".jupyter"), "PYTHONPATH": str(ROOT),
            "OPENBLAS_NUM_THREADS": "1"}
     env.pop("GRAVALIGN_STATIC_BOOK", None)                  # a reader's kernel, not the book build's
+    # a workspace of its own: JupyterLab restores the tabs of the last session otherwise (seen:
+    # a second chapter opened beside the one asked for, its kernel starting with it)
+    workspaces = tempfile.mkdtemp(prefix="gravalign-lab-workspaces-")
     cmd = [str(JUPYTER), "lab", "--no-browser", "--allow-root", f"--port={port}", "--ip=127.0.0.1",
            f"--ServerApp.token={token}", f"--ServerApp.root_dir={ROOT}", "--ServerApp.open_browser=False",
+           f"--LabApp.workspaces_dir={workspaces}",
            "--LabApp.news_url=", "--LabApp.check_for_updates_class=jupyterlab.NeverCheckForUpdate"]
     log = open(os.environ.get("LIVE_LAB_LOG", os.devnull), "w")
     proc = subprocess.Popen(cmd, env=env, stdout=log, stderr=log, cwd=ROOT)
@@ -70,6 +76,7 @@ def jupyterlab():
             proc.wait(20)
         except subprocess.TimeoutExpired:
             proc.kill()
+        shutil.rmtree(workspaces, ignore_errors=True)
 
 
 def wait_for_kernel(url: str, token: str, path: str, timeout_s: float = 180.0) -> None:
@@ -125,9 +132,15 @@ def run_all(page, timeout_s: float = 600.0, attempts: int = 3) -> float:
     return time.perf_counter() - t0
 
 
+#: JS: a fingerprint of the explorer's image, its whole data URL (the tail alone repeats: a PNG
+#: ends with its bottom rows, the same axis label in every figure)
+_IMAGE_KEY = """(im) => { if (!im) return ''; const s = im.src; let h = 0;
+  for (let i = 0; i < s.length; i++) { h = (h * 31 + s.charCodeAt(i)) | 0; } return s.length + ':' + h; }"""
+
+
 def _explorer_image(page) -> str:
-    return page.evaluate("""() => { const w = document.querySelector('.jp-OutputArea .widget-vbox');
-      const im = w && w.querySelector('img'); return im ? im.src.slice(-200) : ''; }""")
+    return page.evaluate(f"""() => {{ const w = document.querySelector('.jp-OutputArea .widget-vbox');
+      return ({_IMAGE_KEY})(w && w.querySelector('img')); }}""")
 
 
 def move(page, label: str, value) -> float:
@@ -140,9 +153,9 @@ def move(page, label: str, value) -> float:
     page.keyboard.type(str(value))
     t0 = time.perf_counter()
     page.keyboard.press("Enter")
-    page.wait_for_function("(b) => { const w = document.querySelector('.jp-OutputArea .widget-vbox');"
-                           " const im = w && w.querySelector('img');"
-                           " return im && im.complete && im.src.slice(-200) !== b; }", arg=before,
+    page.wait_for_function(f"(b) => {{ const w = document.querySelector('.jp-OutputArea .widget-vbox');"
+                           f" const im = w && w.querySelector('img');"
+                           f" return im && im.complete && ({_IMAGE_KEY})(im) !== b; }}", arg=before,
                            timeout=120000, polling=20)
     return time.perf_counter() - t0
 
