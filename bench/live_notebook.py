@@ -143,12 +143,22 @@ def _explorer_image(page) -> str:
       return ({_IMAGE_KEY})(w && w.querySelector('img')); }}""")
 
 
-def move(page, label: str, value) -> float:
+def move(page, label: str, value, timeout_s: float = 120.0) -> float:
     """Type ``value`` into the readout of the slider ``label``; seconds until the figure changes."""
     slider = page.locator(".jp-OutputArea .widget-slider", has=page.locator(".widget-label", has_text=label)).first
     readout = slider.locator(".widget-readout")
+    page.wait_for_selector(".jp-OutputArea .widget-vbox img")     # the explorer's first figure is shown
     before = _explorer_image(page)
-    readout.click()
+    slider.scroll_into_view_if_needed()
+    # the keys must reach the readout: a click that leaves the focus in the notebook would send
+    # them to JupyterLab's command mode (Ctrl+A selects every cell, "2" makes a heading)
+    for _ in range(5):
+        readout.click()
+        if readout.evaluate("e => e === document.activeElement || e.contains(document.activeElement)"):
+            break
+        page.wait_for_timeout(300)
+    else:
+        raise RuntimeError(f"the readout of slider {label!r} does not take the keyboard focus")
     page.keyboard.press("Control+A")
     page.keyboard.type(str(value))
     t0 = time.perf_counter()
@@ -156,7 +166,7 @@ def move(page, label: str, value) -> float:
     page.wait_for_function(f"(b) => {{ const w = document.querySelector('.jp-OutputArea .widget-vbox');"
                            f" const im = w && w.querySelector('img');"
                            f" return im && im.complete && ({_IMAGE_KEY})(im) !== b; }}", arg=before,
-                           timeout=120000, polling=20)
+                           timeout=timeout_s * 1000, polling=20)
     return time.perf_counter() - t0
 
 
@@ -178,6 +188,9 @@ def live_session(chapter: str):
         page.wait_for_timeout(1000)
         seconds = run_all(page)
         print(f"{chapter}: Run All done", file=sys.stderr, flush=True)
+        # the last cell's count comes before its widgets are wired to the kernel: a slider typed
+        # into at once was seen to send nothing (the figure never changed); let the page settle
+        page.wait_for_timeout(2000)
         try:
             yield page, seconds
         finally:
