@@ -38,7 +38,11 @@ def test_unmodelled_tide_moves_the_estimate_not_sigma():
     e = tide_effect(exp, rotation="z180x180:30min", aids=("attitude:1arcsec",), hours=24.0)
     sigma = run_config(exp, "derived-gradient", AidConfig("", "z180x180:30min", ("attitude:1arcsec",)), 24.0)[2]
     names = list(sigma.state_names)
-    np.testing.assert_array_equal(e.final_sigma, sigma.sigma[-1, [names.index(f"g{i}") for i in (1, 2, 3)]])
+    # sigma does not depend on the data: the same as the run without the tide, to the rounding of
+    # two algebraically equal factorisations (the tide's filter keeps its gains: two QRs a step,
+    # the plain run one, kalman._sqrt)
+    np.testing.assert_allclose(e.final_sigma, sigma.sigma[-1, [names.index(f"g{i}") for i in (1, 2, 3)]],
+                               rtol=1e-10, atol=0)
     # a constant-g filter averages the tide: the estimate sits near the tide's 24-h mean (to 0.01 mGal)
     assert np.abs(e.final_error - e.tide_mean).max() < 1e-7
     assert np.abs(e.final_error).max() < 1e-6             # below the 0.1-mGal target at this date
