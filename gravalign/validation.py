@@ -280,6 +280,12 @@ def _brief(x, n: int = 60) -> str:
     return r if len(r) <= n else r[:n - 3] + "..."
 
 
+def _is_sequence(xs) -> bool:
+    """An ordered sequence of entries: a list, tuple or 1-D array (not a string, set or mapping)."""
+    return not (isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__")
+                or (isinstance(xs, np.ndarray) and xs.ndim != 1))
+
+
 def _bad_scalar(v) -> str:
     """What is wrong with one element of a user's array ('' if it is a real number)."""
     if isinstance(v, (bool, np.bool_)):
@@ -388,8 +394,7 @@ def check_counts(name: str, xs, minimum: int = 0, maximum: int | None = None) ->
     -------
     tuple of int
     """
-    if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
-            (isinstance(xs, np.ndarray) and xs.ndim != 1):
+    if not _is_sequence(xs):
         raise ValueError(f"{name} must be a sequence of integers (list or tuple), got {type(xs).__name__} {_brief(xs, 60)}")
     return tuple(check_count(f"{name}[{i}]", x, minimum=minimum, maximum=maximum) for i, x in enumerate(xs))
 
@@ -518,8 +523,7 @@ def check_reals(name: str, xs, lo: float = -math.inf, hi: float = math.inf, mini
     >>> check_reals("latitudes", [0, 45.0])
     (0.0, 45.0)
     """
-    if isinstance(xs, (str, bytes, set, frozenset, dict)) or not hasattr(xs, "__len__") or \
-            (isinstance(xs, np.ndarray) and xs.ndim != 1):
+    if not _is_sequence(xs):
         raise ValueError(f"{name} must be a sequence of real numbers (list, tuple or 1-D array), "
                          f"got {type(xs).__name__} {_brief(xs, 60)}")
     if len(xs) < minimum:

@@ -217,8 +217,9 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     keep = np.r_[0, keep]
     fig = ga.figures.fig_sigmas(t[keep], sigma[keep], names, "g", exp)
     if failed is not None and failed <= steps:
-        # a noise-free setting (sigma_q = 0 with deterministic sensors) makes S singular in
-        # float64: the curves end there, and the figure says so instead of raising
+        # a noise-free GNSS (sigma_q = 0) makes S singular to float64 within a few cycles
+        # (measured: cycle 2 with the paper's sensors): the curves end there, and the figure
+        # says so instead of raising
         fig.axes[0].set_title(fig.axes[0].get_title() + f"\nfloat64 filter stopped at cycle {failed}: "
                               "S singular (noise-free residuals); an mpNN form goes further", fontsize=8)
     return fig
