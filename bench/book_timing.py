@@ -1,8 +1,16 @@
 """Where the book's build time goes: execute every chapter cell by cell and print the times.
 
-Run on demand: ``python bench/book_timing.py``.  Prints per-chapter totals and the ten
-heaviest cells (the issue's budget: whole cold build <= 5 min, heaviest cell < 60 s).
+Run on demand: ``python bench/book_timing.py [chapter ...] [--live]``.  Prints per-chapter
+totals and the ten heaviest cells (the issue's budget: whole cold build <= 5 min, heaviest
+cell < 60 s).
+
+Without ``--live`` the kernels run as the build's do (``GRAVALIGN_STATIC_BOOK=1``: every
+result computed, the heavy ones stored by :mod:`gravalign.lessons.memo`).  With ``--live``
+they run as a reader's notebook does (stored results loaded): run once without, then with it,
+to see where a live "Run All" spends its time (issue #17: <= 60 s per chapter).
 """
+import argparse
+import os
 import pathlib
 import time
 
@@ -19,10 +27,26 @@ def notebook_chapters():
     return [ROOT / f"{f}.md" for f in toc_files(ROOT) if is_notebook(ROOT / f"{f}.md")]
 
 
-def main():
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("chapters", nargs="*", help="chapter names, e.g. real_ins (default: all)")
+    ap.add_argument("--live", action="store_true", help="as a reader's notebook: stored results loaded")
+    args = ap.parse_args(argv)
+    paths = notebook_chapters()
+    names = {p.stem for p in paths}
+    unknown = sorted(set(args.chapters) - names)
+    if unknown:
+        ap.error(f"chapters must be among {', '.join(sorted(names))}; got {', '.join(unknown)}")
+    if args.chapters:
+        paths = [p for p in paths if p.stem in args.chapters]
+    if args.live:
+        os.environ.pop("GRAVALIGN_STATIC_BOOK", None)
+    else:
+        os.environ["GRAVALIGN_STATIC_BOOK"] = "1"        # the kernels inherit it, as the build's do
+    os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")   # as book/_ext/kernel_env.py and conftest.py
     cells = []
     total = 0.0
-    for path in notebook_chapters():
+    for path in paths:
         nb = jupytext.read(path)
         client = nbclient.NotebookClient(nb, timeout=600, kernel_name="python3",
                                          resources={"metadata": {"path": str(path.parent)}})

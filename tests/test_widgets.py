@@ -22,9 +22,9 @@ def test_grades_come_from_the_one_list():
 
 def test_sigma_explorer_redraws_the_run_for_the_new_value():
     ex = widgets.live_sigma_explorer()
-    first = ex.figure
+    first_title = ex.figure.axes[0].get_title()
     fig = ex.set(latitude=30.0, hours=2.0, grade="tactical")
-    assert fig is not first
+    assert fig is ex.figure and fig.axes[0].get_title() != first_title
     # the same run computed here directly: sigma(g_i) of the square-root filter at phi = 30 deg
     exp = ga.Experiment.paper(latitude=30.0, **ga.SENSOR_GRADES["tactical"])
     dm = ga.discrete_model(exp)
@@ -146,3 +146,63 @@ def test_sigma_figure_refuses_a_horizon_beyond_the_budget_naming_hours():
         widgets.sigma_figure(hours=1e9)
     with pytest.raises(ValueError, match="hours"):
         widgets.sigma_figure(hours=-1.0)
+
+
+def _pixels(fig):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    canvas = FigureCanvasAgg(fig)               # the explorer closed it: a canvas to draw on again
+    canvas.draw()
+    return np.asarray(canvas.buffer_rgba()).copy()
+
+
+@pytest.mark.parametrize("make, moves", [
+    ("live_sigma_explorer", [{"latitude": 30.0}, {"sigma_q": 1.0}, {"grade": "tactical"}, {"hours": 3.0},
+                             {"variant": "derived"}, {"h": 100.0, "latitude": -60.0}]),
+    ("live_conditioning_explorer", [{"latitude": 75.0}, {"h": 400.0}, {"variant": "derived"}]),
+])
+def test_updating_the_shown_figure_draws_what_a_new_figure_draws(make, moves):
+    """The in-place update (new data, limits and titles copied into the shown figure) is pixel for
+    pixel the new figure drawn at the same axes places: the reference is the explorer with
+    ``reuse=False``, which shows every new figure itself."""
+    fast, ref = getattr(widgets, make)(), getattr(widgets, make)()
+    ref.reuse = False
+    shown = fast.figure
+    for values in moves:
+        a, b = fast.set(**values), ref.set(**values)
+        assert a is shown and b is not shown                  # one updated, one new
+        assert np.array_equal(_pixels(a), _pixels(b)), values
+
+
+def test_a_figure_with_other_artists_is_drawn_new_not_updated():
+    """Only lines, limits and titles are copied: a figure with a text (or a different set of
+    lines, or another legend) is shown as drawn, never as a half-updated old one."""
+    from gravalign.explorers._live import _same_artists
+    a, b = widgets.sigma_figure(hours=1.0), widgets.sigma_figure(hours=1.0, latitude=10.0)
+    assert _same_artists(a, b)
+    b.axes[0].text(0.5, 0.5, "note")
+    assert not _same_artists(a, b)
+    c = widgets.sigma_figure(hours=1.0)
+    c.axes[0].get_lines()[0].set_label("other")
+    assert not _same_artists(a, c)
+    d = widgets.conditioning_figure()
+    assert not _same_artists(a, d)
+
+
+def test_the_noise_free_title_note_is_carried_into_the_shown_figure():
+    """sigma_q = 0 (allowed by sigma_figure, below the slider's range) changes the title's text
+    and font size: the updated figure shows both, as the new figure does."""
+    import matplotlib.pyplot as plt
+
+    from gravalign.explorers._live import _copy_into, _same_artists
+    shown, new = widgets.sigma_figure(hours=1.0), widgets.sigma_figure(hours=1.0, sigma_q=0.0)
+    shown.savefig(__import__("io").BytesIO(), format="png")  # laid out, as the explorer's first figure
+    shown.set_layout_engine(None)
+    for ax, ax2 in zip(new.axes, shown.axes):
+        ax.set_position(ax2.get_position())
+    new.set_layout_engine(None)
+    assert _same_artists(shown, new)
+    _copy_into(shown, new)
+    assert shown.axes[0].get_title() == new.axes[0].get_title() and "stopped at cycle" in new.axes[0].get_title()
+    assert shown.axes[0].title.get_fontsize() == new.axes[0].title.get_fontsize() == 8
+    assert np.array_equal(_pixels(shown), _pixels(new))
+    plt.close("all")

@@ -70,7 +70,13 @@ class LiveExplorer:
     controls : dict
         Control name -> ipywidgets value widget.
     figure : matplotlib.figure.Figure or None
-        The figure drawn last (None before the first draw).
+        The figure shown (None before the first draw).  A redraw whose new figure has the same
+        artists as the shown one (axes, scales, line styles, legend) copies the new data, limits
+        and texts into it and renders that: the axes' tick objects and their text layouts are
+        reused, which halves the drawing time (``bench/widgets_redraw.py``).
+    reuse : bool
+        Update the shown figure in place where possible (True); False draws every new figure
+        (the reference the in-place update is tested against).
     widget : ipywidgets.VBox
         The ipywidgets box shown in the notebook.
     """
@@ -81,6 +87,7 @@ class LiveExplorer:
         one_blas_thread()
         self.draw, self.controls, self.figure = draw, dict(controls), None
         self._places = None                  # the axes' places of the first figure (see redraw)
+        self.reuse = True
         self.output = W.Output()
         for w in self.controls.values():
             if hasattr(w, "continuous_update"):     # sliders: one redraw on release, never one per step
@@ -114,16 +121,22 @@ class LiveExplorer:
         plt.close(fig)                      # shown once, below, not again by the inline backend
         # The first figure is laid out by its own (constrained) layout; later ones reuse its
         # axes' places: the layout measures every tick label of the log axes and costs about as
-        # much as the drawing itself (measured: 0.75 of 1.8 s under load).  One PNG at screen
-        # resolution: the inline backend's bbox_inches="tight" would draw the figure twice.
-        if self._places is not None and len(self._places) == len(fig.axes):
-            fig.set_layout_engine("none")
+        # much as the drawing itself (measured: 0.75 of 1.8 s under load).  With no layout
+        # engine at all (None, not "none": a placeholder engine still costs savefig a second
+        # draw), one PNG at screen resolution: the inline backend's bbox_inches="tight" would
+        # draw the figure twice too.
+        if self.reuse and self.figure is not None and _same_artists(self.figure, fig):
+            _copy_into(self.figure, fig)
+            fig = self.figure
+        elif self._places is not None and len(self._places) == len(fig.axes):
+            fig.set_layout_engine(None)
             for ax, place in zip(fig.axes, self._places):
                 ax.set_position(place)
         png = io.BytesIO()
         fig.savefig(png, format="png", dpi=PNG_DPI)
         if self._places is None:
             self._places = [ax.get_position() for ax in fig.axes]
+            fig.set_layout_engine(None)     # laid out once: kept in place when updated
         with self.output:
             self.output.clear_output(wait=True)
             display(Image(data=png.getvalue(), format="png"))
@@ -177,6 +190,43 @@ class LiveExplorer:
             display(Markdown(STATIC_NOTE))
         else:
             display(self.widget)
+
+
+def _signature(fig) -> tuple:
+    """What must agree for one figure to be drawn as another: per axes its scales, its lines'
+    styles and labels, its legend's labels and the count of every other kind of artist."""
+    sig = []
+    for ax in fig.axes:
+        leg = ax.get_legend()
+        sig.append((ax.get_xscale(), ax.get_yscale(), ax.get_title("left"), ax.get_title("right"),
+                    tuple((ln.get_color(), ln.get_linestyle(), ln.get_linewidth(), ln.get_marker(), ln.get_label())
+                          for ln in ax.get_lines()),
+                    None if leg is None else tuple(t.get_text() for t in leg.get_texts()),
+                    len(ax.collections), len(ax.patches), len(ax.texts), len(ax.images), len(ax.tables)))
+    return len(fig.axes), len(fig.texts), tuple(sig)
+
+
+def _same_artists(shown, new) -> bool:
+    """True if ``new`` can be shown by updating ``shown`` (:func:`_copy_into`): the same axes,
+    scales, lines, legend, and no artist of another kind (collections, patches, texts, images,
+    tables: their data are not copied)."""
+    sig = _signature(new)
+    return sig == _signature(shown) and all(n[-5:] == (0, 0, 0, 0, 0) for n in sig[2]) and sig[1] == 0
+
+
+def _copy_into(shown, new) -> None:
+    """Give ``shown`` the lines' data, the axis limits and the texts (title, axis labels: text,
+    font and colour) of ``new`` (the two satisfy :func:`_same_artists`, which also requires the
+    same left and right titles)."""
+    for a, b in zip(shown.axes, new.axes):
+        for la, lb in zip(a.get_lines(), b.get_lines()):
+            la.set_data(lb.get_xdata(), lb.get_ydata())
+        a.set_xlim(b.get_xlim())            # the new figure's own autoscaled limits
+        a.set_ylim(b.get_ylim())
+        for ta, tb in ((a.title, b.title), (a.xaxis.label, b.xaxis.label), (a.yaxis.label, b.yaxis.label)):
+            ta.set_text(tb.get_text())
+            ta.set_fontproperties(tb.get_fontproperties())
+            ta.set_color(tb.get_color())
 
 
 def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, variant="paper"):
