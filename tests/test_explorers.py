@@ -9,10 +9,10 @@ import pytest
 pytest.importorskip("plotly")
 
 import gravalign as ga
-from gravalign import explorers as E
 from gravalign import explorers as X
 from gravalign.explorers import _core as explorers_core  # the inline-plotly.js flag the tests reset
 from gravalign.explorers._kalman import _KALMAN  # the cache of Kalman runs the test clears
+from gravalign.units import ARCSEC, MGAL
 
 LATS = (30.0, 45.0)
 GRADES = ("paper", "tactical")
@@ -49,7 +49,8 @@ def test_sigma_trace_is_the_covariance_run(kalman):
     for i, t in zip((1, 2, 3), tr):
         idx = np.rint(np.asarray(t.x, dtype=float) * 3600 / exp.h).astype(int)
         assert idx[0] >= 1 and idx[-1] == 4320 and np.all(np.diff(idx) > 0)
-        np.testing.assert_allclose(_y(t), run.sigma[idx, dm.state_names.index(f"beta{i}")], rtol=1e-6)
+        # drawn in arcsec (the book's unit for beta), the run's sigma in rad
+        np.testing.assert_allclose(_y(t) * ARCSEC, run.sigma[idx, dm.state_names.index(f"beta{i}")], rtol=1e-6)
     # another grid point differs (the explorer switches to something else)
     other = ex.traces(latitude=30.0, grade="paper", variant="paper", quantity="beta")
     assert np.max(np.abs(np.log(_y(other[0]) / _y(tr[0])))) > 0.1
@@ -69,13 +70,17 @@ def test_errors_trace_is_the_seeded_experiment(kalman):
         assert idx[-1] <= len(r.t) - 1 < idx[-1] + 60
         assert err.dx == pytest.approx(60 * exp.h / 3600)
         j = names.index(f"g{i}")
-        np.testing.assert_allclose(_y(err), r.err[idx, j], rtol=1e-6, atol=1e-30)
-        np.testing.assert_allclose(_y(up), r.sigma[idx, j], rtol=1e-6)
-        np.testing.assert_allclose(_y(lo), -r.sigma[idx, j], rtol=1e-6)
+        # drawn in mGal (the book's unit for g), the run's in m/s²
+        np.testing.assert_allclose(_y(err) * MGAL, r.err[idx, j], rtol=1e-6, atol=1e-30)
+        np.testing.assert_allclose(_y(up) * MGAL, r.sigma[idx, j], rtol=1e-6)
+        np.testing.assert_allclose(_y(lo) * MGAL, -r.sigma[idx, j], rtol=1e-6)
     # y ranges as the library's fig_errors: +-4 median sigma after the first 10 %
     p = ex.index(dict(latitude=45.0, grade="paper", variant="paper", quantity="g"))
     s = r.sigma[np.arange(0, len(r.t), 60), names.index("g2")]
-    assert ex.relayout[p]["yaxis2.range"][1] == pytest.approx(4 * np.median(s[len(s) // 10:]))
+    assert ex.relayout[p]["yaxis2.range"][1] * MGAL == pytest.approx(4 * np.median(s[len(s) // 10:]))
+    assert ex.relayout[p]["yaxis2.title.text"] == "g_2 [mGal]"
+    q = ex.index(dict(latitude=45.0, grade="paper", variant="paper", quantity="beta"))
+    assert ex.relayout[q]["yaxis3.title.text"] == "beta_3 [arcsec]"
 
 
 def test_fig1_trace_is_the_50_digit_curve_and_agrees_with_float64_qr(fig1):
@@ -148,16 +153,16 @@ def test_notebook_display_carries_plotly_js_once(monkeypatch, obs):
 
 def test_control_validation_and_helpers():
     with pytest.raises(ValueError, match="default"):
-        E.Control("a", "a", (1, 2), default=3)
+        X.Control("a", "a", (1, 2), default=3)
     with pytest.raises(ValueError, match="widget"):
-        E.Control("a", "a", (1, 2), widget="knob")
-    assert E.Control("a", "a", (1.0, 2.0)).kind == "slider"
-    assert E.Control("a", "a", ("x", "y")).kind == "buttons"
-    assert E.Control("a", "a", (3, 2), widget="buttons").kind == "buttons"
-    idx = E.log_indices(4321, 60)
+        X.Control("a", "a", (1, 2), widget="knob")
+    assert X.Control("a", "a", (1.0, 2.0)).kind == "slider"
+    assert X.Control("a", "a", ("x", "y")).kind == "buttons"
+    assert X.Control("a", "a", (3, 2), widget="buttons").kind == "buttons"
+    idx = X.log_indices(4321, 60)
     assert idx[0] == 1 and idx[-1] == 4320 and np.all(np.diff(idx) > 0) and 40 <= len(idx) <= 60
     with pytest.raises(ValueError, match="distinct"):
-        E.make_explorer("k", [E.Control("a", "a", (1,)), E.Control("a", "b", (2,))], None, None,
+        X.make_explorer("k", [X.Control("a", "a", (1,)), X.Control("a", "b", (2,))], None, None,
                         title=str, caption="")
 
 

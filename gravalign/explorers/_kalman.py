@@ -16,14 +16,16 @@ import gravalign as ga
 from gravalign.explorers._core import make_explorer
 from gravalign.explorers._parts import Control, f32, log_indices
 from gravalign.gridmap import grid_map
+from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_choice
 
 #: latitude grid of the Kalman and Fig. 1 explorers, deg
 LATITUDES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 #: sensor grades shown (names of :data:`gravalign.SENSOR_GRADES`)
 GRADES = ("strategic", "paper", "tactical")
-#: state groups of Figs. 2-4 / 5-7: name prefix, unit, paper's figure numbers
-GROUPS = {"g": ("m/s²", 2, 5), "dq": ("m", 3, 6), "beta": ("rad", 4, 7)}
+#: state groups of Figs. 2-4 / 5-7: name prefix -> (the book's unit, SI per that unit, the paper's
+#: figure numbers): the explorers draw g in mGal and beta in arcsec, as every table of the book
+GROUPS = {"g": ("mGal", MGAL, 2, 5), "dq": ("m", 1.0, 3, 6), "beta": ("arcsec", ARCSEC, 4, 7)}
 _COLOURS = ("#0072B2", "#D55E00", "#009E73")       # components 1, 2, 3 (Okabe-Ito, as figures.py)
 _HOURS, _SEED, _ERR_EVERY, _SIGMA_POINTS = 24.0, 20, 60, 40
 
@@ -109,7 +111,7 @@ def _kalman_caption(latitudes, grades, variants, what):
 
 
 def _errors_traces(p, d):
-    unit, fig, _ = GROUPS[p["quantity"]]
+    unit, scale = GROUPS[p["quantity"]][:2]
     names = list(d["names"])
     dt = _ERR_EVERY * d["h"] / 3600.0
     out = []
@@ -120,24 +122,28 @@ def _errors_traces(p, d):
             continue
         j = names.index(nm)
         common = dict(type="scatter", mode="lines", x0=0.0, dx=dt, xaxis="x", yaxis=f"y{ax}", legendgroup=str(i))
-        out.append(dict(common, y=f32(d["err"][:, j]), name=f"{i}: error", line=dict(color=_COLOURS[i - 1], width=1),
+        out.append(dict(common, y=f32(d["err"][:, j] / scale), name=f"{i}: error", line=dict(color=_COLOURS[i - 1], width=1),
                         hovertemplate=f"t = %{{x:.2f}} h<br>Δ{nm} = %{{y:.3e}} {unit}<extra></extra>"))
         for sgn in (1, -1):
-            out.append(dict(common, y=f32(sgn * d["err_sigma"][:, j]), name=f"{i}: ±σ", showlegend=sgn > 0,
+            out.append(dict(common, y=f32(sgn * d["err_sigma"][:, j] / scale), name=f"{i}: ±σ", showlegend=sgn > 0,
                             line=dict(color=_COLOURS[i - 1], width=1, dash="dash"),
                             hovertemplate=f"t = %{{x:.2f}} h<br>{'+' if sgn > 0 else '−'}σ({nm}) = %{{y:.3e}} {unit}<extra></extra>"))
     return out
 
 
 def _errors_ranges(p, d):
-    """y ranges of Figs. 2-4 as the library's fig_errors: +-4 median sigma after the first 10%."""
+    """y ranges of Figs. 2-4 as the library's fig_errors (+-4 median sigma after the first 10%)
+    and the axis titles with the unit, per point (the state group is a control)."""
     names, out = list(d["names"]), {}
+    unit, scale = GROUPS[p["quantity"]][:2]
     for i in (1, 2, 3):
         nm = f"{p['quantity']}{i}"
+        ax = f"yaxis{'' if i == 1 else i}"
+        out[f"{ax}.title.text"] = f"{p['quantity']}_{i} [{unit}]"
         if nm in names:
-            s = d["err_sigma"][:, names.index(nm)]
+            s = d["err_sigma"][:, names.index(nm)] / scale
             m = float(np.nanmedian(s[len(s) // 10:]))
-            out[f"yaxis{'' if i == 1 else i}.range"] = [-4 * m, 4 * m]
+            out[f"{ax}.range"] = [-4 * m, 4 * m]
     return out
 
 
@@ -169,27 +175,32 @@ def errors_explorer(latitudes=LATITUDES, grades=GRADES, variants=("paper", "deri
     Returns
     -------
     Explorer
-        Nine traces per point: error, +sigma, -sigma of components 1, 2, 3 (SI units).
+        Nine traces per point: error, +sigma, -sigma of components 1, 2, 3, in the book's units
+        (g mGal, dq m, beta arcsec).
     """
     _kalman_grid(latitudes, grades, variants, executor)
     caption = _kalman_caption(latitudes, grades, variants,
                               "Errors of one realisation (solid) and ±σ of the filter (dashed), every 20 min.")
     return make_explorer("errors", _kalman_controls(latitudes, grades, variants), _lookup, _errors_traces,
-                         title=lambda p: (f"Fig. {GROUPS[p['quantity']][1]}: errors of {p['quantity']}_i, "
+                         title=lambda p: (f"Fig. {GROUPS[p['quantity']][2]}: errors of {p['quantity']}_i, "
                                           f"φ = {p['latitude']:g}°, {p['grade']} sensors, {p['variant']}"),
                          caption=caption, layout=_three_axes(lambda i: f"component {i}"), relayout=_errors_ranges,
                          executor="serial")
 
 
+def _sigma_axis_title(p, d):
+    return {"yaxis.title.text": f"σ of {p['quantity']}_i [{GROUPS[p['quantity']][0]}]"}
+
+
 def _sigma_traces(p, d):
-    unit = GROUPS[p["quantity"]][0]
+    unit, scale = GROUPS[p["quantity"]][:2]
     names = list(d["names"])
     out = []
     for i in (1, 2, 3):
         nm = f"{p['quantity']}{i}"
         if nm in names:
             j = names.index(nm)
-            out.append(dict(type="scatter", mode="lines", x=f32(d["t_sig"]), y=f32(d["sigma"][:, j]), name=f"{i}",
+            out.append(dict(type="scatter", mode="lines", x=f32(d["t_sig"]), y=f32(d["sigma"][:, j] / scale), name=f"{i}",
                             line=dict(color=_COLOURS[i - 1]),
                             hovertemplate=f"t = %{{x:.3g}} h<br>σ({nm}) = %{{y:.3e}} {unit}<extra></extra>"))
     return out
@@ -214,16 +225,16 @@ def sigma_explorer(latitudes=LATITUDES, grades=GRADES, variants=("paper", "deriv
     Returns
     -------
     Explorer
-        Three traces per point: sigma of components 1, 2, 3 (SI units) vs time (h).
+        Three traces per point: sigma of components 1, 2, 3 against time (h), in the book's
+        units (g mGal, dq m, beta arcsec).
     """
     _kalman_grid(latitudes, grades, variants, executor)
     caption = _kalman_caption(latitudes, grades, variants,
                               f"σ of the estimates at {_SIGMA_POINTS} log-spaced times (components 1, 2, 3).")
-    layout = dict(xaxis=dict(type="log", title="time [h]"), yaxis=dict(type="log", title="σ (SI units)",
-                                                                        exponentformat="e"),
+    layout = dict(xaxis=dict(type="log", title="time [h]"), yaxis=dict(type="log", exponentformat="e"),
                   legend=dict(title=dict(text="component")))
     return make_explorer("sigmas", _kalman_controls(latitudes, grades, variants), _lookup, _sigma_traces,
-                         title=lambda p: (f"Fig. {GROUPS[p['quantity']][2]}: σ of {p['quantity']}_i "
+                         title=lambda p: (f"Fig. {GROUPS[p['quantity']][3]}: σ of {p['quantity']}_i "
                                           f"[{GROUPS[p['quantity']][0]}], φ = {p['latitude']:g}°, "
                                           f"{p['grade']} sensors, {p['variant']}"),
-                         caption=caption, layout=layout, executor="serial")
+                         caption=caption, layout=layout, relayout=_sigma_axis_title, executor="serial")

@@ -193,8 +193,9 @@ class LiveExplorer:
 
 
 def _signature(fig) -> tuple:
-    """What must agree for one figure to be drawn as another: per axes its scales, its lines'
-    styles and labels, its legend's labels and the count of every other kind of artist."""
+    """What must agree for one figure to be drawn as another: per axes its scales, side titles,
+    its lines' styles and labels, its legend's labels, its secondary axes (they follow the
+    parent's limits) and the count of every other kind of artist."""
     sig = []
     for ax in fig.axes:
         leg = ax.get_legend()
@@ -202,6 +203,7 @@ def _signature(fig) -> tuple:
                     tuple((ln.get_color(), ln.get_linestyle(), ln.get_linewidth(), ln.get_marker(), ln.get_label())
                           for ln in ax.get_lines()),
                     None if leg is None else tuple(t.get_text() for t in leg.get_texts()),
+                    tuple((type(c).__name__, c.get_ylabel(), c.get_xlabel()) for c in ax.child_axes),
                     len(ax.collections), len(ax.patches), len(ax.texts), len(ax.images), len(ax.tables)))
     return len(fig.axes), len(fig.texts), tuple(sig)
 

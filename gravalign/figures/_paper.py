@@ -14,6 +14,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import to_float
 from gravalign.figures._style import PALETTE, style
+from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_choice, check_names, check_real_array
 
 
@@ -124,6 +125,17 @@ def fig1(res, f64=None, title: str | None = None):
 # ------------------------------------------------------------------------- Figs. 2-7
 _GROUPS = {"g": ("g", "m/s^2", "Delta g_i"), "dq": ("dq", "m", "Delta q_i"), "beta": ("beta", "rad", "Delta beta_i")}
 FIGURE_NUMBERS = {"g": (2, 5), "dq": (3, 6), "beta": (4, 7)}
+#: the book's units beside the paper's SI (right-hand axis): group -> (unit, SI per unit)
+BOOK_UNITS = {"g": ("mGal", MGAL), "beta": ("arcsec", ARCSEC)}
+
+
+def _book_axis(ax, group: str, label: str) -> None:
+    """A right-hand axis in the book's unit (mGal for g, arcsec for beta) beside the paper's SI:
+    the same curves read in the units of every table of the book."""
+    if group in BOOK_UNITS:
+        unit, scale = BOOK_UNITS[group]
+        sec = ax.secondary_yaxis("right", functions=(lambda y: y / scale, lambda y: y * scale))
+        sec.set_ylabel(f"{label} [{unit}]")
 
 
 def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
@@ -164,6 +176,7 @@ def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
             ax.plot(th, err[:, j], color=PALETTE[i - 1], lw=0.8, label=f"{i}: error")
             ax.fill_between(th, -sigma[:, j], sigma[:, j], color=PALETTE[i - 1], alpha=0.15, label="+-sigma")
             ax.set_ylabel(f"{sym[:-2]}_{i} [{unit}]")
+            _book_axis(ax, group, f"{sym[:-2]}_{i}")
             ax.set_ylim(*(np.array([-4, 4]) * np.nanmedian(sigma[len(sigma) // 10:, j])))
             ax.legend(loc="upper right", ncol=2)
         axes[-1].set_xlabel("time [h]")
@@ -232,6 +245,7 @@ def fig_sigmas(t, sigma, names, group: str, exp: Experiment | None = None, extra
                     ax.loglog(th, s2[1:, j], color=PALETTE[i - 1], ls="--", lw=1, label=f"{i} ({lab})")
         ax.set_xlabel("time [h]")
         ax.set_ylabel(f"sigma of {prefix}_i [{unit}]")
+        _book_axis(ax, group, f"sigma of {prefix}_i")
         ax.legend(title="component", ncol=2)
         ax.set_title(f"Fig. {FIGURE_NUMBERS[group][1]}: RMS error of the {prefix}_i estimates" + (_wrapped(exp) if exp else ""), fontsize=9)
     return fig
