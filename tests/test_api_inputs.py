@@ -177,6 +177,7 @@ def more_cases(e, dm, P0, run):
     bias_names = ga.continuous_model(e, aids=("attitude:1arcsec:bias=5arcsec",)).state_names
     day0 = datetime.datetime(2020, 1, 1)
     sig = np.asarray(run.sigma)
+    pts = sweeps.latitude_sweep([0.0, 45.0], base=e, hours=0.1)
     return [
         # the model namespace
         ("Site", ga.Site, dict(latitude=45.0), {"latitude": scalars(91.0), "gm": scalars(1.0)}, {}),
@@ -357,6 +358,14 @@ def more_cases(e, dm, P0, run):
         ("fig_errors", figures.fig_errors, dict(t=run.t, err=sig, sigma=sig, names=dm.state_names, group="g"),
          {"t": {"none": None}, "err": {"none": None, "shape": sig[:, :5], "str_inside": [["1"] * 18] * 4},
           "sigma": {"none": None, "shape": sig[:2]}, "group": {"unknown": "zz"}}, {}),
+        ("latitude_sweep_plot", figures.latitude_sweep_plot, dict(points_by_label={"p": pts}),
+         {"points_by_label": {"none": None, "num": 3, "empty": {}, "list": [pts], "bad": {"p": [1.0]},
+                              "empty_inside": {"p": []}, "many": {k: pts for k in "abcde"}},
+          "names": {"unknown": ("zz",)}, "unit": {"unknown": "furlong", "none": None}},
+         {"names": ("names",)}),
+        ("error_budget_plot", figures.error_budget_plot, dict(cases={"all": [1e-6, 1e-6, 2e-6]}),
+         {"cases": {"none": None, "num": 3, "empty": {}, "shape": {"a": [1e-6]}, "str_inside": {"a": ["1", 1, 1]},
+                    "nan_inside": {"a": [math.nan, 1e-6, 1e-6]}}}, {"cases": ("cases",)}),
         ("singular_value_vs_latitude", figures.singular_value_vs_latitude,
          dict(lats=[0.0, 45.0], svals=np.ones((2, 3)), variant="paper", dims=3),
          {"lats": SEQ_BAD | {"out": [0.0, 91.0]}, "svals": {"none": None, "str": "s", "shape": np.ones((3, 3)),

@@ -9,7 +9,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from gravalign.figures._style import PALETTE, style
-from gravalign.validation import RANGES, check_real_array, check_reals
+from gravalign.sweeps import SweepPoint
+from gravalign.units import MGAL, UNIT_FACTORS
+from gravalign.validation import RANGES, check_choice, check_instance, check_real_array, check_reals
 
 
 def singular_value_vs_latitude(lats, svals, variant: str, dims: int):
@@ -119,17 +121,18 @@ def schuler_comparison(study):
     return fig
 
 
-def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: str = "m/s^2"):
+def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: str = "mGal"):
     """sigma at T of the named states vs latitude, one line style per label (e.g. variant).
 
     Parameters
     ----------
     points_by_label : dict
-        Label -> list of :class:`~gravalign.sweeps.SweepPoint` over latitude.
+        Label -> list of :class:`~gravalign.sweeps.SweepPoint` over latitude (sigmas in SI).
     names : sequence of str
         State names drawn.
     unit : str
-        Axis unit of their sigma.
+        Unit of the axis, a key of :data:`gravalign.units.UNIT_FACTORS` (``"mGal"``, the book's unit for g;
+        ``"m/s^2"``, ``"m"``, ``"rad"``, ``"arcsec"``); the SI sigmas are divided by its factor.
 
     Returns
     -------
@@ -137,12 +140,24 @@ def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: s
         sigma at T against latitude (deg).
     """
     styles = ("-", "--", ":", "-.")
+    scale = UNIT_FACTORS[check_choice("unit", unit, tuple(UNIT_FACTORS))]
+    check_instance("points_by_label", points_by_label, dict, "a dict: label -> list of SweepPoint")
+    if not 1 <= len(points_by_label) <= len(styles):
+        raise ValueError(f"points_by_label must hold 1 to {len(styles)} labels (one line style each), "
+                         f"got {len(points_by_label)}")
+    for label, pts in points_by_label.items():
+        if not isinstance(pts, (list, tuple)) or not pts or not all(isinstance(q, SweepPoint) for q in pts):
+            raise ValueError(f"points_by_label[{label!r}] must be a non-empty list of SweepPoint "
+                             "(gravalign.sweeps.latitude_sweep)")
+        missing = [nm for nm in names if nm not in pts[0].sigma]
+        if missing:
+            raise ValueError(f"names must be states of the sweep ({', '.join(pts[0].sigma)}), got {', '.join(missing)}")
     with style():
         fig, ax = plt.subplots(figsize=(7, 4.2))
         for s, (label, pts) in zip(styles, points_by_label.items()):
             lats = [p.exp.site.latitude for p in pts]
             for i, nm in enumerate(names):
-                ax.semilogy(lats, [p[nm] for p in pts], s, marker="o", ms=3, color=PALETTE[i],
+                ax.semilogy(lats, [p[nm] / scale for p in pts], s, marker="o", ms=3, color=PALETTE[i],
                             label=f"{nm} ({label})")
         hours = next(iter(points_by_label.values()))[0].hours
         ax.set_xlabel("latitude phi [deg]")
@@ -216,16 +231,21 @@ def error_budget_plot(cases: dict):
     Returns
     -------
     matplotlib.figure.Figure
-        Grouped bars.
+        Grouped bars, mGal (the book's unit for g).
     """
+    check_instance("cases", cases, dict, "a dict: case label -> (3,) sigma of g1..g3")
+    if not cases:
+        raise ValueError("cases must hold at least one case, got an empty dict")
+    cases = {k: check_real_array(f"cases[{k!r}]", v, shape=(3,), labels="(3,) sigma of g1..g3, m/s^2")
+             for k, v in cases.items()}
     with style():
         fig, ax = plt.subplots(figsize=(8, 3.6))
         xs = np.arange(len(cases))
         for i in range(3):
-            ax.bar(xs + (i - 1) * 0.25, [v[i] for v in cases.values()], 0.25, label=f"g{i + 1}")
+            ax.bar(xs + (i - 1) * 0.25, [v[i] / MGAL for v in cases.values()], 0.25, label=f"g{i + 1}")
         ax.set_xticks(xs, list(cases), rotation=15)
         ax.set_yscale("log")
-        ax.set_ylabel("sigma(g_i) at 24 h [m/s^2]")
+        ax.set_ylabel("sigma(g_i) at 24 h [mGal]")
         ax.legend()
     return fig
 
