@@ -4,8 +4,8 @@
   container's box stays in the column) and its first column stays in view (``sticky``);
 * no numeric table cell holds more than one number (comma-separated triples were the issue);
 * every exercise is numbered, every solution is collapsed until its toggle is pressed;
-* the instructor build (``_build/instructor/html``, if it was made: README, "Rebuilding while
-  writing") has the exercises and no solution.
+* the instructor build, written beside the reader's book from the same build's caches
+  (``book/_ext/instructor.py``: nothing executed again), has the exercises and no solution.
 """
 import functools
 import http.server
@@ -19,7 +19,6 @@ playwright = pytest.importorskip("playwright.sync_api")
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 BUILD = ROOT / "_build" / "html"
-INSTRUCTOR = ROOT / "_build" / "instructor" / "html"
 CHROMIUM = "/usr/bin/chromium"
 ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
         "--disable-component-update", "--disable-sync"]
@@ -147,10 +146,23 @@ def test_exercises_numbered_solutions_collapsed(server, browser, page_path):
     ctx.close()
 
 
-def test_instructor_build_has_no_solutions(browser):
-    if not (INSTRUCTOR / "index.html").exists():
-        pytest.skip("no instructor build in _build/instructor/html (README: 'Rebuilding while writing')")
-    httpd, url = _serve(INSTRUCTOR)
+@pytest.fixture(scope="module")
+def instructor_html(server, tmp_path_factory):
+    """The instructor book, built beside the reader's (the reader's pages stay as they are)."""
+    import sys
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    import instructor
+    return instructor.build_beside(ROOT, tmp_path_factory.mktemp("instructor"))
+
+
+def test_instructor_build_has_no_solutions(browser, instructor_html, server):
+    html = instructor_html
+    assert (html / "index.html").is_file()
+    # the reader's book beside it still has its solutions
+    ctx, page = _page(browser, f"{server}/{EXERCISE_PAGES[0]}")
+    assert page.evaluate("document.querySelectorAll('.solution').length") > 0
+    ctx.close()
+    httpd, url = _serve(html)
     try:
         for page_path in EXERCISE_PAGES:
             ctx, page = _page(browser, f"{url}/{page_path}")

@@ -15,10 +15,19 @@ writing), so the instructor build proves the solutions too.
 
 (sphinx-exercise's own ``hide_solutions: True`` drops the ``solution-start`` node but leaves
 the code cells of a gated solution on the page; hence this extension.)
+
+Both books side by side: after the reader's build, ``python book/_ext/instructor.py DIR``
+writes the instructor book to ``DIR/_build/html`` and leaves ``_build/html`` as it is
+(:func:`build_beside`: the build's caches copied to ``DIR``, then the switch; nothing is
+executed again, about 15 s).  The browser test of the instructor book uses the same function.
 """
 from __future__ import annotations
 
 import os
+import pathlib
+import shutil
+import subprocess
+import sys
 
 ENV = "GRAVALIGN_INSTRUCTOR"
 
@@ -68,6 +77,59 @@ def strip_solution_cells(nb) -> int:
     return removed
 
 
+#: what a rebuild needs from a finished build to write pages without executing anything: the
+#: doctrees, jupyter-cache's executed notebooks, and the executed notebooks that cross-page
+#: ``{glue}`` references read
+CACHES = (".doctrees", ".jupyter_cache", "jupyter_execute")
+
+
+def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
+    """Write the instructor book beside the reader's: ``out/_build/html``.
+
+    Parameters
+    ----------
+    root : path-like
+        The book's folder (``_config.yml``), holding a finished reader's build in ``_build``.
+    out : path-like
+        Output folder (created); any earlier build there is replaced.
+    warnings_are_errors : bool
+        Pass ``-W`` (as the README's build does).
+
+    Returns
+    -------
+    pathlib.Path
+        ``out/_build/html``.
+
+    Raises
+    ------
+    ValueError
+        ``root`` holds no finished build, or ``out`` lies inside ``root/_build/html``.
+    RuntimeError
+        The build failed (its log in the message).
+    """
+    root, out = pathlib.Path(root).resolve(), pathlib.Path(out).resolve()
+    built = root / "_build"
+    missing = [c for c in CACHES + ("html",) if not (built / c).is_dir()]
+    if missing:
+        raise ValueError(f"root must hold a finished book build: {built} lacks {', '.join(missing)} "
+                         "(run the README's book command first)")
+    if out == root or (built / "html") in (out, *out.parents):
+        raise ValueError(f"out must be neither the book's folder nor inside its _build/html, got {out}")
+    target = out / "_build"
+    shutil.rmtree(target, ignore_errors=True)
+    target.mkdir(parents=True)
+    for c in CACHES:
+        shutil.copytree(built / c, target / c, symlinks=True)
+    jb = pathlib.Path(sys.executable).with_name("jupyter-book")
+    cmd = [str(jb if jb.exists() else "jupyter-book"), "build", str(root), "--path-output", str(out)]
+    if warnings_are_errors:
+        cmd.append("-W")
+    proc = subprocess.run(cmd, cwd=root, env={**os.environ, ENV: "1"}, capture_output=True, text=True)
+    if proc.returncode != 0:
+        raise RuntimeError(f"the instructor build failed ({' '.join(cmd)}):\n{proc.stdout[-4000:]}{proc.stderr[-4000:]}")
+    return target / "html"
+
+
 def _set_mode(app, config):
     config.gravalign_instructor = instructor_mode()
 
@@ -85,3 +147,12 @@ def setup(app):
     app.connect("config-inited", _set_mode)
     app.connect("doctree-resolved", _strip)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python book/_ext/instructor.py OUT   (writes OUT/_build/html; a reader's build first)")
+    try:
+        print(build_beside(pathlib.Path(__file__).resolve().parents[2], sys.argv[1]))
+    except (ValueError, RuntimeError) as exc:
+        sys.exit(str(exc))
