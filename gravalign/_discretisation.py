@@ -124,11 +124,11 @@ class ModelSchedule:
             except ValueError:
                 raise ValueError(f"schedule counts must be integers in [1, 1e9], got counts[{i}] = {c!r:.40}") from None
         m0 = models[0]
-        for m in models:
+        for i, m in enumerate(models):
             if not isinstance(m, DiscreteModel):
-                raise ValueError(f"schedule models must be DiscreteModel, got {type(m).__name__}")
+                raise ValueError(f"models[{i}] must be a DiscreteModel, got {type(m).__name__}")
             if m.n != m0.n or m.state_names != m0.state_names or m.h != m0.h:
-                raise ValueError("schedule models must share state names and step h")
+                raise ValueError(f"models must share state names and step h: models[{i}] differs from models[0]")
         object.__setattr__(self, "models", models)
         object.__setattr__(self, "counts", tuple(int(c) for c in counts))
 

@@ -123,7 +123,7 @@ def fixed_base_vectors(exp: Experiment, prec: Precision = FLOAT64):
 
 
 
-def check_orientation(M, dims: int = 3):
+def check_orientation(M, dims: int = 3, name: str = "M"):
     """A rotation matrix as a tuple of 3 tuples (entries as given, so exact 0/+-1 stay exact).
 
     It must be orthogonal with determinant +1 (to 1e-12); in 2D it must keep ox3 (a turn about
@@ -135,6 +135,8 @@ def check_orientation(M, dims: int = 3):
         Rotation from instrument axes to ox.
     dims : int
         3 or 2.
+    name : str
+        The parameter's name in the caller (``"orientation"``), quoted by the error messages.
 
     Returns
     -------
@@ -143,10 +145,10 @@ def check_orientation(M, dims: int = 3):
     """
     if isinstance(dims, (bool, np.bool_)) or dims not in (2, 3):
         raise ValueError(f"dims must be 2 or 3, got {dims!r}")
-    A = check_real_array("orientation", M, shape=(3, 3), labels="(3, 3) (a rotation matrix)")
+    A = check_real_array(name, M, shape=(3, 3), labels="(3, 3) (a rotation matrix)")
     if np.abs(A @ A.T - np.eye(3)).max() > 1e-12 or np.linalg.det(A) < 0:
-        raise ValueError("orientation must be a rotation matrix (orthogonal, det = +1)")
+        raise ValueError(f"{name} must be a rotation matrix (orthogonal, det = +1)")
     if dims == 2 and (abs(A[2, 2] - 1) > 1e-12):
-        raise ValueError("orientation in 2D must be a turn about the vertical ox3 (f3 is deleted)")
+        raise ValueError(f"{name} in 2D must be a turn about the vertical ox3 (f3 is deleted)")
     return tuple(tuple(r) for r in np.asarray(M, dtype=object).tolist())
 

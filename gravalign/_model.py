@@ -151,7 +151,7 @@ def continuous_model(exp: Experiment, precision: Precision | int | None = None,
         raise ValueError(f"dims must be 2 or 3, got {dims!r}")
     opts = []
     if orientation is not None:
-        orientation = check_orientation(orientation, dims)
+        orientation = check_orientation(orientation, dims, "orientation")
         opts.append(("orientation", orientation))
     aids = check_aids(aids)
     if aids:

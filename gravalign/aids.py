@@ -204,13 +204,16 @@ def parse_aid(spec: str) -> Aid:
     return Aid(parts[0], sigma, **kw)
 
 
-def check_aids(aids) -> tuple:
+def check_aids(aids, name: str = "aids") -> tuple:
     """A tuple of :class:`Aid` (specs parsed); at most one aid of each kind.
 
     Parameters
     ----------
     aids : sequence of Aid or str, or None
         Aids or their specs.
+    name : str
+        The parameter's name in the caller, quoted by the error messages (``aids[i]`` for an
+        entry).
 
     Returns
     -------
@@ -220,12 +223,18 @@ def check_aids(aids) -> tuple:
     if isinstance(aids, (str, Aid)):              # one spec, not a sequence of letters
         aids = (aids,)
     if aids is not None and (isinstance(aids, (bytes, set, frozenset, dict)) or not hasattr(aids, "__iter__")):
-        raise ValueError(f"aids must be a sequence of aids or specs (e.g. ['attitude:1arcsec']), got {aids!r:.60}")
-    out = tuple(parse_aid(a) for a in (aids or ()))
+        raise ValueError(f"{name} must be a sequence of aids or specs (e.g. ['attitude:1arcsec']), got {aids!r:.60}")
+    out = []
+    for i, a in enumerate(aids or ()):
+        try:
+            out.append(parse_aid(a))
+        except ValueError as exc:
+            raise ValueError(f"{name}[{i}]: {exc}") from None
     kinds = [a.kind for a in out]
     if len(set(kinds)) != len(kinds):
-        raise ValueError(f"aids: at most one aid of each kind {AID_KINDS}, got {[a.label for a in out]}")
-    return out
+        raise ValueError(f"{name} may hold at most one aid of each kind ({', '.join(AID_KINDS)}), "
+                         f"got {[a.label for a in out]}")
+    return tuple(out)
 
 
 def aid_rows(aids, prec, beta_col: int, n: int, orientation=None):

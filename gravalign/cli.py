@@ -136,7 +136,7 @@ def _filter(args):
     if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
         from gravalign.aids import aided_prior, check_aids
         from gravalign.rotation import model_schedule, parse_rotation
-        aids, rot = check_aids(args.aid), parse_rotation(args.rotation)
+        aids, rot = check_aids(args.aid, "--aid"), parse_rotation(args.rotation, "--rotation")
         opts = {"imu": imu} if imu.any else {}
         dm = model_schedule(exp, rot, aids, **opts)
         P0 = aided_prior(exp, dm.state_names, prior, aids, imu=imu)

@@ -147,13 +147,16 @@ class RotationSchedule:
         return int(round(c))
 
 
-def parse_rotation(spec) -> RotationSchedule:
+def parse_rotation(spec, name: str = "spec") -> RotationSchedule:
     """A :class:`RotationSchedule` from ``KIND:DWELL`` (``None``, ``""``, ``"none"``: no rotation).
 
     Parameters
     ----------
     spec : str, RotationSchedule or None
         E.g. ``"z90:30min"`` (dwell units s, min, h); a schedule is returned as is.
+    name : str
+        The parameter's name in the caller (``"rotation"``, ``"rotations[2]"``), quoted by the
+        error messages.
 
     Returns
     -------
@@ -171,11 +174,14 @@ def parse_rotation(spec) -> RotationSchedule:
         return RotationSchedule("none")
     m = re.fullmatch(r"\s*(z180x180|z180|z90):([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)(s|min|h)\s*", str(spec))
     if not m:
-        raise ValueError(f"rotation must be {ROTATION_GRAMMAR}; got {spec!r}")
+        raise ValueError(f"{name} must be a rotation {ROTATION_GRAMMAR}; got {spec!r}")
     dwell = float(m.group(2)) * _DWELL_UNITS[m.group(3)]
     if dwell <= 0:
-        raise ValueError(f"rotation dwell must be > 0; got {spec!r}; accepted: {ROTATION_GRAMMAR}")
-    return RotationSchedule(m.group(1), dwell)
+        raise ValueError(f"{name}: the rotation dwell must be > 0; got {spec!r}; accepted: {ROTATION_GRAMMAR}")
+    try:
+        return RotationSchedule(m.group(1), dwell)
+    except ValueError as exc:
+        raise ValueError(f"{name}: {exc}") from None
 
 
 def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
@@ -202,7 +208,7 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
         One discretisation per orientation, each applied for ``dwell / h`` steps.
     """
     check_experiment(exp)
-    rot = parse_rotation(rotation)
+    rot = parse_rotation(rotation, "rotation")
     if rot.kind == "none":
         return discrete_model(exp, precision, aids=aids, **options)
     c = rot.steps_per_dwell(exp.h)

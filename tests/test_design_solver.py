@@ -62,7 +62,7 @@ def test_out_of_reach_names_the_floor_and_its_source():
 @pytest.mark.parametrize("kw,needle", [
     (dict(target=0.0), "target must lie in"), (dict(target=-1.0), "target must lie in"),
     (dict(hours=0.0), "hours must be > 0"), (dict(rtol=0.5), "rtol must lie in"),
-    (dict(rotation="z45:3min"), "rotation must be"), (dict(aids=("foo",)), "aid must be"),
+    (dict(rotation="z45:3min"), "rotation must be a rotation"), (dict(aids=("foo",)), "aid must be"),
     (dict(errors={"warp": 1}), "errors: an option is not known"),
 ])
 def test_bad_input_is_a_value_error(kw, needle):

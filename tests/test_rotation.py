@@ -42,7 +42,7 @@ def test_schedules_are_rotations_and_modulate_what_they_should():
 def test_dwell_must_be_a_multiple_of_h():
     with pytest.raises(ValueError, match="multiple of the step h"):
         model_schedule(EXP, "z180:30s")
-    with pytest.raises(ValueError, match="orientation"):
+    with pytest.raises(ValueError, match="M must be a rotation matrix"):
         check_orientation(np.diag([1, 1, -1]))
     with pytest.raises(ValueError, match="2D"):
         continuous_model(EXP.replace(dims=2), orientation=orientations("z180x180")[2])

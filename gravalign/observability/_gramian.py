@@ -116,7 +116,7 @@ def gramian_observability(exp: Experiment, rotation=None, aids=(), variant=None,
     """
     dps = check_digits("dps", dps, minimum=30)
     periods = check_count("periods", periods, *LOOP_RANGES["periods"])
-    rot = parse_rotation(rotation)
+    rot = parse_rotation(rotation, "rotation")
     aids = check_aids(aids)
     work = working_digits(dps)
     check_budget(f"periods = {periods} at dps = {dps}", *estimate_gramian(len(rot.matrices), periods, work),

@@ -54,7 +54,7 @@ class AidConfig:
         if not isinstance(self.label, str):
             raise ValueError(f"label must be a string, got {self.label!r:.40}")
         if self.rotation is not None:
-            parse_rotation(self.rotation)            # a spec or a RotationSchedule
+            parse_rotation(self.rotation, "rotation")   # a spec or a RotationSchedule
         check_aids(self.aids)
         if isinstance(self.aids, str):             # one spec, not a sequence of letters
             object.__setattr__(self, "aids", (self.aids,))
@@ -145,8 +145,8 @@ def check_config(config, name: str = "config") -> AidConfig:
     ``ValueError`` naming ``name``."""
     check_instance(name, config, AidConfig, "an AidConfig (e.g. AidConfig('GNSS only'))")
     if config.rotation is not None:
-        parse_rotation(config.rotation)
-    check_aids(config.aids)
+        parse_rotation(config.rotation, f"{name}.rotation")
+    check_aids(config.aids, f"{name}.aids")
     return config
 
 

@@ -111,8 +111,8 @@ def design_sweep(exp: Experiment | None = None, sigmas_arcsec=(0.1, 0.3, 1, 3, 1
             not len(rotations):
         raise ValueError(f"rotations must be a non-empty sequence of rotation specs or None "
                          f"(e.g. (None, 'z180x180:30min')), got {rotations!r:.60}")
-    for rot in rotations:
-        parse_rotation(rot)
+    for i, rot in enumerate(rotations):
+        parse_rotation(rot, f"rotations[{i}]")
     hours = check_positive("hours", hours)
     hor, ver = {}, {}
     for rot in rotations:

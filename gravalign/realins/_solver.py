@@ -187,7 +187,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
     if target <= 0:
         raise ValueError(f"target must be > 0 m/s^2, got {target!r}")
     rtol = check_range("rtol", rtol, 1e-8, 1e-2)
-    rot = parse_rotation(rotation)
+    rot = parse_rotation(rotation, "rotation")
     bias, guess, rest = _split_aids(aids)
     errors = dict(errors or {})
     if not all(isinstance(k, str) for k in errors):
