@@ -10,71 +10,23 @@ would: each slider step is clicked and each button pressed; after each move the 
 change and show the library's values for the new grid point (``references.py`` computes
 them by direct library calls).
 """
-import functools
-import http.server
 import json
-import pathlib
 import re
-import threading
 
 import numpy as np
 import pytest
 
 playwright = pytest.importorskip("playwright.sync_api")
 
+from book_server import BUILD, ROOT, toc_files  # noqa: E402
 from references import REFERENCES  # noqa: E402
-
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-BUILD = ROOT / "_build" / "html"
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync"]
 
 PAGE_BUDGET = 8.5e6          # bytes a page loads, everything included (the explorer page is the largest: 8.06 MB since sphinx-exercise's assets load on every page)
 
-
-def _toc_files() -> list:
-    """The documents of _toc.yml (root first), as paths without suffix."""
-    from gravalign.lessons.toc import toc_files
-    return toc_files(ROOT)
-
-
 # from the sources, not the build: the tests are the same whether or not the book is built yet
-PAGES = sorted(f"{f}.html" for f in _toc_files()) + ["index.html"]
-EXPLORER_PAGES = sorted(f"{f}.html" for f in _toc_files()
+PAGES = sorted(f"{f}.html" for f in toc_files()) + ["index.html"]
+EXPLORER_PAGES = sorted(f"{f}.html" for f in toc_files()
                         if re.search(r"\bexplorers\.(?!live_)\w+_explorer\b", (ROOT / f"{f}.md").read_text(encoding="utf-8")))
-
-
-@pytest.fixture(scope="module")
-def server(request):
-    # a session that builds the book (it runs the chapter tests, see conftest.py) waits for it
-    if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
-        request.getfixturevalue("book_build")
-    if not (BUILD / "index.html").exists():
-        pytest.fail("no built book: run the README's book command first")
-    class Quiet(http.server.SimpleHTTPRequestHandler):
-        def log_message(self, *args):
-            pass
-
-    handler = functools.partial(Quiet, directory=str(BUILD))
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), handler)
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    yield f"http://127.0.0.1:{httpd.server_address[1]}"
-    httpd.shutdown()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    import os
-    if not pathlib.Path(CHROMIUM).exists():
-        msg = f"{CHROMIUM} not found: `apt-get install chromium` (Debian's; .ci/run installs it)"
-        if os.environ.get("CI"):
-            pytest.fail(msg)          # CI must run the browser tests
-        pytest.skip(msg)
-    with playwright.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield b
-        b.close()
 
 
 def test_pages_found(server):

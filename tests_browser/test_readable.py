@@ -7,66 +7,17 @@
 * the instructor build, written beside the reader's book from the same build's caches
   (``book/_ext/instructor.py``: nothing executed again), has the exercises and no solution.
 """
-import functools
-import http.server
-import pathlib
 import re
-import threading
 
 import pytest
 
 playwright = pytest.importorskip("playwright.sync_api")
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-BUILD = ROOT / "_build" / "html"
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-        "--disable-component-update", "--disable-sync"]
+from book_server import ROOT, serve, toc_files  # noqa: E402
 
-
-def _toc_files() -> list:
-    from gravalign.lessons.toc import toc_files
-    return toc_files(ROOT)
-
-
-PAGES = sorted(f"{f}.html" for f in _toc_files())
-EXERCISE_PAGES = sorted(f"{f}.html" for f in _toc_files()
+PAGES = sorted(f"{f}.html" for f in toc_files())
+EXERCISE_PAGES = sorted(f"{f}.html" for f in toc_files()
                         if "{exercise}" in (ROOT / f"{f}.md").read_text(encoding="utf-8"))
-
-
-def _serve(directory):
-    class Quiet(http.server.SimpleHTTPRequestHandler):
-        def log_message(self, *args):
-            pass
-
-    httpd = http.server.ThreadingHTTPServer(("127.0.0.1", 0), functools.partial(Quiet, directory=str(directory)))
-    threading.Thread(target=httpd.serve_forever, daemon=True).start()
-    return httpd, f"http://127.0.0.1:{httpd.server_address[1]}"
-
-
-@pytest.fixture(scope="module")
-def server(request):
-    if any(pathlib.Path(str(i.fspath)).name == "test_chapters.py" for i in request.session.items):
-        request.getfixturevalue("book_build")
-    if not (BUILD / "index.html").exists():
-        pytest.fail("no built book: run the README's book command first")
-    httpd, url = _serve(BUILD)
-    yield url
-    httpd.shutdown()
-
-
-@pytest.fixture(scope="module")
-def browser():
-    import os
-    if not pathlib.Path(CHROMIUM).exists():
-        msg = f"{CHROMIUM} not found: `apt-get install chromium` (Debian's; .ci/run installs it)"
-        if os.environ.get("CI"):
-            pytest.fail(msg)
-        pytest.skip(msg)
-    with playwright.sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, headless=True, args=ARGS)
-        yield b
-        b.close()
 
 
 def _page(browser, url):
@@ -162,7 +113,7 @@ def test_instructor_build_has_no_solutions(browser, instructor_html, server):
     ctx, page = _page(browser, f"{server}/{EXERCISE_PAGES[0]}")
     assert page.evaluate("document.querySelectorAll('.solution').length") > 0
     ctx.close()
-    httpd, url = _serve(html)
+    httpd, url = serve(html)
     try:
         for page_path in EXERCISE_PAGES:
             ctx, page = _page(browser, f"{url}/{page_path}")
