@@ -1,8 +1,8 @@
 """The book's one plotting style: a colour-blind-safe palette (Okabe-Ito), grid, sizes.
 
-Every figure module (:mod:`gravalign.figures`, :mod:`gravalign.figures`,
-:mod:`gravalign.figures`) draws inside :func:`style`, so the book, the tests and the
-command line draw the same.
+Every figure of :mod:`gravalign.figures` and every live explorer figure
+(:mod:`gravalign.explorers`) draws inside :func:`style`, so the book, the tests, the
+notebooks and the command line draw the same.
 """
 from __future__ import annotations
 

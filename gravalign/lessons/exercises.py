@@ -270,7 +270,7 @@ _LIST = (
     _ex("kalman-1", "kalman", "sigma(g3) after 1 h of the square-root filter, paper experiment, in mGal.",
         {"component": 3, "hours": 1.0, "sig_f": 1e-6, "sig_v": 5e-9}, "relative", 0.02, "mGal",
         "gravalign.lessons.kalman.g_sigma(exp, steps=...) gives sigma(g1, g2, g3) in m/s^2 after K steps of "
-        "h = 20 s; 1 mGal = 1e-5 m/s^2.",
+        "h = 20 s; 1 mGal = 1e-5 m/s^2 (gravalign.units.MGAL).",
         _solve_g_sigma_mgal),
     _ex("kalman-2", "kalman",
         "sigma(g1) after 6 h with accelerometers ten times worse (sigma^f = 1e-5 m/s^2), in mGal.",
@@ -297,7 +297,7 @@ _LIST = (
         {"sigmas_arcsec": (0.3, 1.0, 3.0, 10.0), "rotation": "z180x180:30min", "variant": "derived-gradient",
          "hours": 24.0, "target_mgal": 0.1}, "choice", 0, "arcsec",
         "Try the candidates from the coarsest: AidConfig('', 'z180x180:30min', ('attitude:3arcsec',)) with "
-        "realins_design.g_sigma_hv; the horizontal components are the hard ones.",
+        "gravalign.realins.g_sigma_hv; the horizontal components are the hard ones.",
         _solve_realins_design, options=(0.3, 1.0, 3.0, 10.0, "none")),
 )
 
