@@ -19,7 +19,7 @@ import math
 from gravalign.validation import _as_float
 
 __all__ = ["MGAL", "MICROGAL", "DEG", "ARCSEC", "HOUR", "MINUTE", "DEG_PER_HOUR", "STANDARD_GRAVITY", "MICRO_G",
-           "PPM", "DEG_PER_RTH", "EARTH_RATE", "EARTH_RADIUS", "GM", "UNIT_FACTORS", "deg_per_hour", "mgal",
+           "PPM", "DEG_PER_RTH", "EARTH_RATE", "EARTH_RADIUS", "GM", "UNIT_FACTORS", "BOOK_UNITS", "deg_per_hour", "mgal",
            "micro_g"]
 
 # ------------------------------------------------------------------ conversion factors (to SI)
@@ -36,6 +36,8 @@ PPM = 1e-6                           #: dimensionless per part per million
 DEG_PER_RTH = DEG / 60.0             #: rad/sqrt(s) per deg/sqrt(h) (angle random walk)
 #: a figure's axis unit -> SI per that unit (a plot divides its SI values by it)
 UNIT_FACTORS = {"m/s^2": 1.0, "mGal": MGAL, "m": 1.0, "rad": 1.0, "arcsec": ARCSEC}
+#: the book's unit of each state group in its tables and figures (a key of UNIT_FACTORS)
+BOOK_UNITS = {"g": "mGal", "dq": "m", "beta": "arcsec"}
 
 # ------------------------------------------------------------------ the Earth
 EARTH_RATE = 7.292115e-5             #: rad/s, WGS-84

@@ -15,8 +15,9 @@ import numpy as np
 import gravalign as ga
 from gravalign.explorers._core import make_explorer
 from gravalign.explorers._parts import Control, f32, log_indices
+from gravalign.figures import FIGURE_NUMBERS
 from gravalign.gridmap import grid_map
-from gravalign.units import ARCSEC, MGAL
+from gravalign.units import BOOK_UNITS, UNIT_FACTORS
 from gravalign.validation import check_choice
 
 #: latitude grid of the Kalman and Fig. 1 explorers, deg
@@ -24,8 +25,9 @@ LATITUDES = (0.0, 15.0, 30.0, 45.0, 60.0, 75.0, 90.0)
 #: sensor grades shown (names of :data:`gravalign.SENSOR_GRADES`)
 GRADES = ("strategic", "paper", "tactical")
 #: state groups of Figs. 2-4 / 5-7: name prefix -> (the book's unit, SI per that unit, the paper's
-#: figure numbers): the explorers draw g in mGal and beta in arcsec, as every table of the book
-GROUPS = {"g": ("mGal", MGAL, 2, 5), "dq": ("m", 1.0, 3, 6), "beta": ("arcsec", ARCSEC, 4, 7)}
+#: figure numbers of the errors and of sigma): the explorers draw in the book's units
+#: (:data:`gravalign.units.BOOK_UNITS`: g in mGal, beta in arcsec), as every table of the book
+GROUPS = {k: (BOOK_UNITS[k], UNIT_FACTORS[BOOK_UNITS[k]]) + tuple(FIGURE_NUMBERS[k]) for k in ("g", "dq", "beta")}
 _COLOURS = ("#0072B2", "#D55E00", "#009E73")       # components 1, 2, 3 (Okabe-Ito, as figures.py)
 _HOURS, _SEED, _ERR_EVERY, _SIGMA_POINTS = 24.0, 20, 60, 40
 

@@ -14,7 +14,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import to_float
 from gravalign.figures._style import PALETTE, style
-from gravalign.units import ARCSEC, MGAL
+from gravalign.units import BOOK_UNITS, UNIT_FACTORS
 from gravalign.validation import check_choice, check_names, check_real_array
 
 
@@ -125,15 +125,15 @@ def fig1(res, f64=None, title: str | None = None):
 # ------------------------------------------------------------------------- Figs. 2-7
 _GROUPS = {"g": ("g", "m/s^2", "Delta g_i"), "dq": ("dq", "m", "Delta q_i"), "beta": ("beta", "rad", "Delta beta_i")}
 FIGURE_NUMBERS = {"g": (2, 5), "dq": (3, 6), "beta": (4, 7)}
-#: the book's units beside the paper's SI (right-hand axis): group -> (unit, SI per unit)
-BOOK_UNITS = {"g": ("mGal", MGAL), "beta": ("arcsec", ARCSEC)}
 
 
 def _book_axis(ax, group: str, label: str) -> None:
-    """A right-hand axis in the book's unit (mGal for g, arcsec for beta) beside the paper's SI:
-    the same curves read in the units of every table of the book."""
-    if group in BOOK_UNITS:
-        unit, scale = BOOK_UNITS[group]
+    """A right-hand axis in the book's unit (:data:`gravalign.units.BOOK_UNITS`: mGal for g,
+    arcsec for beta) beside the paper's SI, where the two differ: the same curves read in the
+    units of every table of the book."""
+    unit = BOOK_UNITS[group]
+    scale = UNIT_FACTORS[unit]
+    if scale != 1.0:
         sec = ax.secondary_yaxis("right", functions=(lambda y: y / scale, lambda y: y * scale))
         sec.set_ylabel(f"{label} [{unit}]")
 
