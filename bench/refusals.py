@@ -41,7 +41,7 @@ def run():
         cases = [
             (("filter", "--hours", "1e9"), 1.0),
             (("filter", "--hours", "1e300"), 1.0),
-            (("filter", "--hours", "1000", "--form", "mp1000"), 1.0),
+            (("filter", "--hours", "20000", "--form", "mp1000"), 1.0),   # far over the limit on any machine
             (("conditioning", "--N", "2:1000000"), 1.0),
             (("figures", "--out", blocker, "--hours", "1", "--N", "5"), 5.0),
             (("figures", "--out", "/proc/gravalign-x", "--hours", "1", "--N", "5"), 5.0),

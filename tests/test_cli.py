@@ -80,10 +80,13 @@ def test_bad_values_are_refused_naming_the_parameter(capsys, argv, needle):
     assert not any(leak in err for leak in LEAKS)
 
 
+# Each run is over the time limit by far more than machines differ (4x and more): 1000 h at
+# 1000 digits, the earlier case, was estimated at 3050 s on a fast machine, under the 3600 s
+# limit, and then ran for real; 20000 h is estimated at ~18 h there, N up to 1e6 at ~17 h.
 @pytest.mark.parametrize("argv,needle", [
     (("filter", "--hours", "1e9"), "hours = 1e+09"),
     (("filter", "--hours", "1e300"), "hours = 1e+300"),
-    (("filter", "--hours", "1000", "--form", "mp1000"), "hours = 1000"),
+    (("filter", "--hours", "20000", "--form", "mp1000"), "hours = 20000"),
     (("conditioning", "--N", "2:1000000"), "N up to 1000000"),
 ])
 def test_runs_this_machine_cannot_do_are_refused_with_the_estimate(capsys, argv, needle):
