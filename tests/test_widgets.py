@@ -206,3 +206,26 @@ def test_the_noise_free_title_note_is_carried_into_the_shown_figure():
     assert shown.axes[0].title.get_fontsize() == new.axes[0].title.get_fontsize() == 8
     assert np.array_equal(_pixels(shown), _pixels(new))
     plt.close("all")
+
+
+def test_the_static_book_creates_no_widget_and_draws_nothing(monkeypatch):
+    """In the build's kernels a live explorer is its note only: no ipywidget (each opens a comm
+    to the front end, and widget messages can leave nbclient waiting), no run, no figure."""
+    import ipywidgets as W
+    from IPython.core.interactiveshell import InteractiveShell
+    from IPython.utils.capture import capture_output
+
+    def no_widget(self, *a, **k):
+        raise AssertionError("a widget was created in the static book")
+
+    monkeypatch.setenv("GRAVALIGN_STATIC_BOOK", "1")
+    monkeypatch.setattr(W.Widget, "__init__", no_widget)
+    InteractiveShell.instance()
+    for make in (widgets.live_sigma_explorer, widgets.live_conditioning_explorer):
+        ex = make()
+        assert ex.widget is None and ex.figure is None and ex.controls == {}
+        with capture_output() as cap:
+            ex._ipython_display_()
+        assert cap.outputs[0].data["text/markdown"] == widgets.STATIC_NOTE
+        with pytest.raises(ValueError, match="static book"):
+            ex.set(latitude=30.0)

@@ -2,7 +2,11 @@
 
 They need a kernel: in the static HTML book (``GRAVALIGN_STATIC_BOOK=1``, set by the book's
 build) an explorer shows a one-line note instead of its widgets (and the chapters may also tag
-the cell ``remove-output``); the precomputed :mod:`gravalign.explorers` take their place.
+the cell ``remove-output``); the precomputed :mod:`gravalign.explorers` take their place.  There
+it creates no widget and draws nothing: a widget opens a comm to the front end, and nbclient's
+handling of widget messages in an executed notebook can leave the build waiting for a reply
+that never comes (seen once in this project's build, an idle kernel after the cell that made the
+conditioning explorer; jupyter/nbclient#312 reports the same).
 
 Each explorer is a :class:`LiveExplorer`: a set of ipywidgets controls and a ``draw(**values)``
 function returning a matplotlib figure.  A change of any control calls ``draw`` and shows the
@@ -62,8 +66,9 @@ class LiveExplorer:
     ----------
     draw : callable
         ``draw(**values) -> matplotlib.figure.Figure``.
-    controls : dict
-        Control name -> ipywidgets value widget.
+    controls : dict or callable
+        Control name -> ipywidgets value widget, or a function of no arguments returning that
+        dict (called only in a live kernel: the static book creates no widget).
 
     Attributes
     ----------
@@ -77,17 +82,20 @@ class LiveExplorer:
     reuse : bool
         Update the shown figure in place where possible (True); False draws every new figure
         (the reference the in-place update is tested against).
-    widget : ipywidgets.VBox
-        The ipywidgets box shown in the notebook.
+    widget : ipywidgets.VBox or None
+        The ipywidgets box shown in the notebook (None in the static book).
     """
 
-    def __init__(self, draw, controls: dict):
+    def __init__(self, draw, controls):
+        self.draw, self.figure, self.reuse = draw, None, True
+        self._places = None                  # the axes' places of the first figure (see redraw)
+        if _static_book():                   # no widget, no comm, no drawing: the note only
+            self.controls, self.output, self.widget = {}, None, None
+            return
         import ipywidgets as W
 
         one_blas_thread()
-        self.draw, self.controls, self.figure = draw, dict(controls), None
-        self._places = None                  # the axes' places of the first figure (see redraw)
-        self.reuse = True
+        self.controls = dict(controls() if callable(controls) else controls)
         self.output = W.Output()
         for w in self.controls.values():
             if hasattr(w, "continuous_update"):     # sliders: one redraw on release, never one per step
@@ -163,8 +171,11 @@ class LiveExplorer:
         ------
         ValueError
             An unknown control, or a value outside its control's range or options (checked
-            for every control before any is set).
+            for every control before any is set); or a static book (no controls there).
         """
+        if self.widget is None:
+            raise ValueError("a live explorer of the static book (GRAVALIGN_STATIC_BOOK=1) has no controls; "
+                             "run the chapter in a notebook")
         checked = {k: self._check(k, v) for k, v in values.items()}   # all first: nothing set on a refusal
         for k, v in checked.items():
             self.controls[k].value = v      # the observer redraws when the value changes
@@ -186,10 +197,15 @@ class LiveExplorer:
 
     def _ipython_display_(self):
         from IPython.display import Markdown, display
-        if os.environ.get("GRAVALIGN_STATIC_BOOK") == "1":
+        if _static_book() or self.widget is None:
             display(Markdown(STATIC_NOTE))
         else:
             display(self.widget)
+
+
+def _static_book() -> bool:
+    """True in the kernels of the book's build (``GRAVALIGN_STATIC_BOOK=1``)."""
+    return os.environ.get("GRAVALIGN_STATIC_BOOK") == "1"
 
 
 def _signature(fig) -> tuple:
@@ -307,15 +323,15 @@ def live_sigma_explorer() -> LiveExplorer:
     LiveExplorer
         Around :func:`sigma_figure`.
     """
-    import ipywidgets as W
-
-    return LiveExplorer(sigma_figure, {
-        "latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
-        "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),
-        "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors"),
-        "h": W.FloatSlider(20, min=10, max=100, step=5, description="h [s]"),
-        "hours": W.FloatSlider(24, min=1, max=48, step=1, description="T [h]"),
-        "variant": W.Dropdown(options=list(ga.VARIANTS), value="paper", description="variant")})
+    def controls():
+        import ipywidgets as W
+        return {"latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
+                "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),
+                "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors"),
+                "h": W.FloatSlider(20, min=10, max=100, step=5, description="h [s]"),
+                "hours": W.FloatSlider(24, min=1, max=48, step=1, description="T [h]"),
+                "variant": W.Dropdown(options=list(ga.VARIANTS), value="paper", description="variant")}
+    return LiveExplorer(sigma_figure, controls)
 
 
 def _field(res, name):
@@ -362,8 +378,9 @@ def live_conditioning_explorer() -> LiveExplorer:
     LiveExplorer
         Around :func:`conditioning_figure`.
     """
-    import ipywidgets as W
-    return LiveExplorer(conditioning_figure, {
-        "latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
-        "h": W.FloatSlider(100, min=10, max=500, step=10, description="h [s]"),
-        "variant": W.Dropdown(options=["paper", "derived"], value="paper", description="variant")})
+    def controls():
+        import ipywidgets as W
+        return {"latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
+                "h": W.FloatSlider(100, min=10, max=500, step=10, description="h [s]"),
+                "variant": W.Dropdown(options=["paper", "derived"], value="paper", description="variant")}
+    return LiveExplorer(conditioning_figure, controls)
