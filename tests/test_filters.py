@@ -51,15 +51,18 @@ def test_against_filterpy():
     kf.F, kf.Q, kf.H, kf.R = dm.Phi, dm.Qd, dm.H, dm.R
     kf.x = np.zeros(dm.n)
     kf.P = P0.copy()
+    # two float64 recursions through an innovation covariance S whose noise-free combinations
+    # make it ill-conditioned may differ by up to eps cond(S) in units of sigma (first-order
+    # bound of a solve with S; here cond(S) reaches 4e12, so ~1e-3); a wrong gain or sign
+    # differs by O(1).  Seen: 1.3e-5 on an AMD EPYC, 2.5e-7..3.6e-6 (seeds 1-6) on another CPU.
+    bound = np.finfo(float).eps * max(np.linalg.cond(dm.H @ P @ dm.H.T + dm.R) for P in run.P_prior)
+    assert 1e-6 < bound < 1e-2
     for k in range(1, steps + 1):
         kf.predict()
         kf.update(J[0, k])
         s = np.sqrt(np.diag(run.P_post[k - 1]))
         np.testing.assert_allclose(np.sqrt(np.diag(kf.P)), s, rtol=1e-6)
-        # two float64 Joseph recursions through an innovation covariance whose noise-free
-        # combinations make it ill-conditioned differ by ~1e-6 sigma (seeds 1-6: 2.5e-7..3.6e-6);
-        # a wrong gain or sign would differ by O(1)
-        np.testing.assert_allclose(kf.x / s, xh[k] / s, atol=1e-5)
+        np.testing.assert_allclose(kf.x / s, xh[k] / s, atol=bound)
 
 
 def test_scalar_case_against_closed_form_riccati():

@@ -71,10 +71,16 @@ def test_null_vectors_give_zero_residuals(var, lat):
     for vec in r.null_space:
         x = np.array([vec.get(nm, 0.0) for nm in m.state_names])
         for t in (300.0, 7200.0, 86400.0):
-            y = m.H @ scipy.linalg.expm(m.F * t) @ x
-            scale = np.abs(m.H).max(axis=0) @ np.abs(scipy.linalg.expm(m.F * t) @ x)
-            # the vector is rounded to double and meets lever arms up to R = 6.4e6 m
-            assert np.abs(y).max() <= 1e-6 * scale
+            E = scipy.linalg.expm(m.F * t)
+            y = m.H @ E @ x
+            # measured against the sizes of the terms summed, |H| |E| |x|: the vector is rounded
+            # to double, and expm(F t) carries it through lever arms up to R = 6.4e6 m and, in the
+            # tilt variant, through the unstable vertical channel (growth e^(t/tau), tau ~ 10 min),
+            # which multiplies that rounding in E x; a vector not in the null space gives O(1)
+            # (the control below).  Seen: at most 4.4e-11 (derived-tilt, 10 deg, 24 h, AMD EPYC);
+            # the former scale |H| |E x| ignored that growth and reached 1.2e-6 there.
+            scale = (np.abs(m.H) @ (np.abs(E) @ np.abs(x))).max()
+            assert np.abs(y).max() <= 1e-9 * scale
         # control: a generic perturbation of the vector is seen at once
         xr = x + 0.1 * np.abs(x).max() * np.sign(np.arange(m.n) % 3 - 1)
         P = scipy.linalg.expm(m.F * 7200.0)

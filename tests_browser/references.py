@@ -13,8 +13,11 @@ import math
 import numpy as np
 
 import gravalign as ga
+from gravalign.units import ARCSEC, MGAL
 
 RTOL = 2e-6          # the explorers store float32 (7 significant digits)
+#: the units the book promises for its figures (notation chapter, Kalman explorers page): SI per unit
+SHOWN_IN = {"g": MGAL, "dq": 1.0, "beta": ARCSEC}
 
 
 def _close(label, got, want, problems, rtol=RTOL):
@@ -60,7 +63,7 @@ def sigmas(p, traces):
     for t in traces:
         idx = np.rint(_x(t) * 3600 / exp.h).astype(int)
         j = dm.state_names.index(f"{p['quantity']}{t['name']}")
-        _close(f"sigma({p['quantity']}{t['name']})", t["y"], run.sigma[idx, j], out)
+        _close(f"sigma({p['quantity']}{t['name']})", t["y"], run.sigma[idx, j] / SHOWN_IN[p["quantity"]], out)
     return out
 
 
@@ -75,7 +78,7 @@ def errors(p, traces):
         i, kind = k // 3 + 1, k % 3
         idx = np.rint(_x(t) * 3600 / exp.h).astype(int)
         j = names.index(f"{p['quantity']}{i}")
-        want = (r.err[idx, j], r.sigma[idx, j], -r.sigma[idx, j])[kind]
+        want = (r.err[idx, j], r.sigma[idx, j], -r.sigma[idx, j])[kind] / SHOWN_IN[p["quantity"]]
         _close(f"{('error', '+sigma', '-sigma')[kind]} of {p['quantity']}{i}", t["y"], want, out)
     return out
 
