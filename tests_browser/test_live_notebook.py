@@ -14,8 +14,7 @@ import pytest
 
 pytest.importorskip("playwright.sync_api")
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-CHROMIUM = "/usr/bin/chromium"
+from book_server import CHROMIUM, ROOT  # noqa: E402
 
 
 def _bench():

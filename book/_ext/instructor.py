@@ -103,7 +103,8 @@ def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
     Raises
     ------
     ValueError
-        ``root`` holds no finished build, or ``out`` lies inside ``root/_build/html``.
+        ``root`` holds no finished build, or ``out`` is ``root``, lies inside ``root/_build/html``
+        or is a file.
     RuntimeError
         The build failed (its log in the message).
     """
@@ -115,6 +116,8 @@ def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
                          "(run the README's book command first)")
     if out == root or (built / "html") in (out, *out.parents):
         raise ValueError(f"out must be neither the book's folder nor inside its _build/html, got {out}")
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"out must be a folder (created if missing), got the file {out}")
     target = out / "_build"
     shutil.rmtree(target, ignore_errors=True)
     target.mkdir(parents=True)
