@@ -175,10 +175,14 @@ def _with_aids(m: ContinuousModel, aids, prec: Precision, opts, orientation=None
     from dataclasses import replace as dc_replace
     if not aids:
         return dc_replace(m, options=opts)
-    names, meas, Ha, sig = aid_rows(aids, prec, m.state_names.index("beta1"), m.n, orientation)
-    n, nb, l, k = m.n, len(names), m.H.shape[0], len(meas)
-    F, Gw = prec.zeros(n + nb, n + nb), prec.zeros(n + nb, m.Gw.shape[1])
-    F[:n, :n], Gw[:n] = m.F, m.Gw                   # bias states: b' = 0
+    names, meas, Ha, sig, markov = aid_rows(aids, prec, m.state_names.index("beta1"), m.n, orientation)
+    n, nb, l, k, nw = m.n, len(names), m.H.shape[0], len(meas), m.Gw.shape[1]
+    F, Gw = prec.zeros(n + nb, n + nb), prec.zeros(n + nb, nw + len(markov))
+    F[:n, :n], Gw[:n, :nw] = m.F, m.Gw              # bias states: b' = 0
+    for j, (col, tau, sg) in enumerate(markov):     # Gauss-Markov: c' = -c/tau + sqrt(2/tau) sigma u
+        F[col, col] = -1 / prec.num(tau)
+        Gw[col, nw + j] = prec.sqrt(2 / prec.num(tau)) * prec.num(sg)
+    noise = tuple(m.noise_names) + tuple(f"u{names[col - n]}" for col, _, _ in markov)
     H = prec.zeros(l + k, n + nb)
     H[:l, :n], H[l:] = m.H, Ha
     E = prec.zeros(l + k, m.E.shape[1] + k)          # eps = E (eps^q, eps^aid)
@@ -189,7 +193,7 @@ def _with_aids(m: ContinuousModel, aids, prec: Precision, opts, orientation=None
         E[l + i, m.E.shape[1] + i] = prec.num(1)
         Rm[l + i, l + i] = sig[i] ** 2
     return dc_replace(m, F=F, Gw=Gw, Qc=Gw @ Gw.T, H=H, R=Rm, E=E, state_names=m.state_names + names,
-                      meas_names=m.meas_names + meas, options=opts)
+                      meas_names=m.meas_names + meas, noise_names=noise, options=opts)
 
 
 def _build(exp: Experiment, prec: Precision, var: Variant, dims: int, orientation=None) -> ContinuousModel:

@@ -21,16 +21,24 @@ A reference's bias has two parts, both random constants (b' = 0):
   misalignment of the reference's mount on the turning IMU, in instrument axes, entering as
   M b^m (M the orientation, instrument axes -> ox), so a rotation schedule modulates it.
 
+Beyond the white noise, a reference's error can be **time-correlated** (a zenith camera's
+refraction anomaly, a star tracker's thermal drift): ``markov=SIGMA/TAU`` adds a first-order
+Gauss-Markov error c^a per measured component (states ``ca1..3`` / ``cz3``), in the frame the
+reference measures in (ox, Earth-fixed, as the tie):  c' = -c/tau + sqrt(2/tau) sigma u,
+stationary sigma ``markov`` and correlation time ``markov_tau``, entering J^a as c^a does.
+
 :func:`aid_rows` returns what :func:`gravalign.continuous_model` appends;
 :func:`aided_prior` composes the filter's P0.
 
 The command-line grammar (:func:`parse_aid`)::
 
-    attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT]   azimuth:SIGMA[:bias=BIAS|:tie=TIE]
-    units: arcsec | rad
+    attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT][:markov=SIGMA/TAU]
+    azimuth:SIGMA[:bias=BIAS|:tie=TIE][:markov=SIGMA/TAU]
+    units: arcsec | rad; TAU: s | min | h
 
 e.g. ``attitude:1arcsec``, ``attitude:1arcsec:bias=5arcsec``,
-``attitude:1arcsec:mount=5arcsec:tie=0.1arcsec``, ``azimuth:1e-5rad``.
+``attitude:1arcsec:mount=5arcsec:tie=0.1arcsec``, ``attitude:1arcsec:markov=0.1arcsec/1h``,
+``azimuth:1e-5rad``.
 """
 from __future__ import annotations
 
@@ -80,9 +88,12 @@ AID_KINDS = {
     "attitude": AidKind("attitude", (0, 1, 2), "Ja", "ba", True, "star tracker / attitude reference: beta1..beta3"),
     "azimuth": AidKind("azimuth", (2,), "Jz", "bz", False, "azimuth reference (gyrocompass, optical): beta3"),
 }
-AID_GRAMMAR = ("'attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT]' or 'azimuth:SIGMA[:bias=BIAS|:tie=TIE]', "
-               "each a positive number with unit arcsec or rad, e.g. 'attitude:1arcsec:mount=5arcsec:tie=0.1arcsec'")
+AID_GRAMMAR = ("'attitude:SIGMA[:bias=BIAS|:tie=TIE][:mount=MOUNT][:markov=SIGMA/TAU]' or "
+               "'azimuth:SIGMA[:bias=BIAS|:tie=TIE][:markov=SIGMA/TAU]', each angle a positive number with unit "
+               "arcsec or rad, TAU with unit s, min or h, e.g. 'attitude:1arcsec:mount=5arcsec:tie=0.1arcsec' or "
+               "'attitude:1arcsec:markov=0.1arcsec/1h'")
 _UNITS = {"arcsec": ARCSEC, "rad": 1.0}
+_TAU_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
 
 
 @dataclass(frozen=True)
@@ -101,6 +112,11 @@ class Aid:
     mount : float
         Prior sigma of the mount bias, fixed in the instrument axes (turns with the IMU), rad,
         in [0, 1]; attitude references only (0: no mount states).
+    markov : float
+        Stationary sigma of the time-correlated (first-order Gauss-Markov) error per measured
+        component, in ox, rad, in [0, 1] (0: none).
+    markov_tau : float
+        Its correlation time, s, in [1, 1e9] (default 1 h).
 
     Attributes
     ----------
@@ -116,9 +132,13 @@ class Aid:
     sigma: float
     bias: float = 0.0
     mount: float = 0.0
+    markov: float = 0.0
+    markov_tau: float = 3600.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "mount", check_range("aid mount", self.mount, 0.0, 1.0))
+        object.__setattr__(self, "markov", check_range("aid markov", self.markov, 0.0, 1.0))
+        object.__setattr__(self, "markov_tau", check_range("aid markov_tau", self.markov_tau, 1.0, 1e9))
         object.__setattr__(self, "kind", check_choice("aid kind", self.kind, tuple(AID_KINDS)))
         if self.mount and not AID_KINDS[self.kind].mount:
             raise ValueError(f"aid mount applies to the attitude reference only ({self.kind}: give tie= / bias=)")
@@ -139,22 +159,34 @@ class Aid:
 
     @property
     def bias_names(self) -> tuple:
-        """Names of its bias states (empty without a bias): the frame tie's, then the mount's."""
+        """Names of its error states (empty without): the frame tie's, the mount's, then the
+        Gauss-Markov error's (``ca1..3`` / ``cz3``)."""
         p = AID_KINDS[self.kind].bias_prefix
         tie = tuple(f"{p}{i + 1}" for i in self.components) if self.bias else ()
-        return tie + (tuple(f"bm{i + 1}" for i in range(3)) if self.mount else ())
+        mount = tuple(f"bm{i + 1}" for i in range(3)) if self.mount else ()
+        return tie + mount + self.markov_names
+
+    @property
+    def markov_names(self) -> tuple:
+        """Names of its Gauss-Markov error states (empty without)."""
+        c = "c" + AID_KINDS[self.kind].bias_prefix[1:]
+        return tuple(f"{c}{i + 1}" for i in self.components) if self.markov else ()
 
     @property
     def bias_sigmas(self) -> dict:
-        """Bias state name -> prior sigma, rad (tie, then mount)."""
-        return {nm: (self.mount if nm.startswith("bm") else self.bias) for nm in self.bias_names}
+        """Error state name -> prior sigma, rad (tie, mount; the stationary sigma of the
+        Gauss-Markov error)."""
+        mk = set(self.markov_names)
+        return {nm: (self.markov if nm in mk else self.mount if nm.startswith("bm") else self.bias)
+                for nm in self.bias_names}
 
     @property
     def label(self) -> str:
         """Its spec in the command-line grammar (arcsec)."""
         s = f"{self.kind}:{self.sigma / ARCSEC:g}arcsec"
         s += f":bias={self.bias / ARCSEC:g}arcsec" if self.bias else ""
-        return s + (f":mount={self.mount / ARCSEC:g}arcsec" if self.mount else "")
+        s += f":mount={self.mount / ARCSEC:g}arcsec" if self.mount else ""
+        return s + (f":markov={self.markov / ARCSEC:g}arcsec/{self.markov_tau:g}s" if self.markov else "")
 
 
 def _angle(text: str, what: str) -> float:
@@ -185,18 +217,29 @@ def parse_aid(spec: str) -> Aid:
     """
     if isinstance(spec, Aid):
         return spec
-    parts = str(spec).split(":")
-    if len(parts) not in (2, 3, 4) or parts[0] not in AID_KINDS:
-        raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r}")
+    if not isinstance(spec, str):
+        raise ValueError(f"aid must be an Aid or a spec string {AID_GRAMMAR}; got {type(spec).__name__}")
+    parts = spec.split(":")
+    if len(parts) not in (2, 3, 4, 5) or parts[0] not in AID_KINDS:
+        raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r:.80}")
     kw = {}
+    what = {"mount": "mount bias", "bias": "frame tie (bias= / tie=)", "markov": "Gauss-Markov error"}
     for part in parts[2:]:
         key, _, val = part.partition("=")
-        if key not in ("bias", "tie", "mount") or not _:
-            raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r}")
-        field = "mount" if key == "mount" else "bias"          # bias= is the frame tie
+        if key not in ("bias", "tie", "mount", "markov") or not _:
+            raise ValueError(f"aid must be {AID_GRAMMAR}; got {spec!r:.80}")
+        field = "bias" if key == "tie" else key          # bias= is the frame tie
         if field in kw:
-            raise ValueError(f"aid gives the {'mount bias' if field == 'mount' else 'frame tie (bias= / tie=)'} "
-                             f"twice; got {spec!r}")
+            raise ValueError(f"aid gives the {what[field]} twice; got {spec!r:.80}")
+        if field == "markov":
+            sig, slash, tau = val.partition("/")
+            m = re.fullmatch(r"\s*([0-9]*\.?[0-9]+(?:[eE][-+]?[0-9]+)?)\s*(s|min|h)\s*", tau)
+            if not slash or not m:
+                raise ValueError(f"aid markov must be SIGMA/TAU (e.g. 0.1arcsec/1h; TAU in s, min or h), "
+                                 f"got {val!r:.60}")
+            kw["markov"] = _angle(sig, "markov sigma")
+            kw["markov_tau"] = float(m.group(1)) * _TAU_UNITS[m.group(2)]
+            continue
         kw[field] = _angle(val, key)
     sigma = _angle(parts[1], "sigma")
     if sigma <= 0:
@@ -263,12 +306,14 @@ def aid_rows(aids, prec, beta_col: int, n: int, orientation=None):
         Rows of J^a / J^z.
     sig : list
         Their white-noise sigmas (rad), in the working type.
+    markov : list of (int, float, float)
+        (column, correlation time s, stationary sigma rad) of each Gauss-Markov error state.
     """
     names = tuple(nm for a in aids for nm in a.bias_names)
     meas = tuple(nm for a in aids for nm in a.meas_names)
     H = prec.zeros(len(meas), n + len(names))
     M = prec.eye(3) if orientation is None else prec.array(orientation)
-    sig, r, b = [], 0, n
+    sig, r, b, markov = [], 0, n, []
     for a in aids:
         r0 = r
         for i in a.components:
@@ -283,7 +328,12 @@ def aid_rows(aids, prec, beta_col: int, n: int, orientation=None):
                 for j in range(3):
                     H[r0 + i, b + j] = M[i, j]
             b += 3
-    return names, meas, H, sig
+        if a.markov:                                  # J^a_i += c^a_i (ox, the reference's frame)
+            for k in range(len(a.components)):
+                H[r0 + k, b] = prec.num(1)
+                markov.append((b, a.markov_tau, a.markov))
+                b += 1
+    return names, meas, H, sig, markov
 
 
 def aided_prior(exp, names, prior=None, aids=(), variant=None, imu=None) -> np.ndarray:

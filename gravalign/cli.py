@@ -29,7 +29,7 @@ def _common(p: argparse.ArgumentParser) -> None:
     p.add_argument("--latitude", type=float, default=45.0, help="latitude phi, deg, in [-90, 90]")
     p.add_argument("--radius", type=float, default=EARTH_RADIUS, help="Earth radius R, m, in [1e5, 1e8]")
     p.add_argument("--earth-rate", type=float, default=EARTH_RATE, help="Earth rate u, rad/s, in [1e-7, 1e-3]")
-    p.add_argument("--variant", default="paper", help="model variant (see `variants`)")
+    p.add_argument("--variant", default="paper", help="model variant (see `variants`; design: derived-gradient)")
     p.add_argument("--dims", type=int, default=3, help="3 (18 states) or 2 (14 states)")
     p.add_argument("--json", action="store_true",
                    help="print the whole result as strict JSON (default: a readable summary)")
@@ -103,59 +103,66 @@ def _conditioning(args):
     return condition_curve(exp, N=Ns, h=args.h, dps=args.dps, progress=_progress("conditioning N")).as_dict()
 
 
-def _filter(args):
-    from gravalign._discretisation import discrete_model
+def case_from_args(args, **fields):
+    """The :class:`~gravalign.case.Case` the case options of ``filter`` and ``design`` describe.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The common options and :data:`CASE_OPTIONS`.
+    **fields
+        Further fields of the case (``hours``, ``form``).
+
+    Returns
+    -------
+    Case
+    """
+    from dataclasses import replace as dc_replace
+
     from gravalign._prior import Prior
-    from gravalign.kalman import covariance_run
+    from gravalign.aids import check_aids
+    from gravalign.case import Case
+    from gravalign.imu_errors import parse_imu
+    from gravalign.rotation import parse_rotation
+    from gravalign.validation import check_positive
+    exp = experiment_from_args(args, h=check_positive("h", args.h))
+    prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
+    if args.prior != "independent":
+        prior = dc_replace(prior, init=args.prior)     # checked by Prior
+    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
+                    turn_jumps=not args.no_turn_jumps)
+    return Case(exp=exp, variant=exp.variant, rotation=parse_rotation(args.rotation, "--rotation"),
+                aids=check_aids(args.aid, "--aid"), imu=imu, prior=prior, **fields)
+
+
+def _filter(args):
+    from gravalign.budget import horizon_note
+    from gravalign.kalman import prior_limits
     from gravalign.validation import check_count, check_positive
     hours = check_positive("hours", args.hours)
     every = check_count("every", args.every, minimum=0)
-    exp = experiment_from_args(args, h=args.h)
-    prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
-    if args.prior != "independent":
-        from dataclasses import replace as dc_replace
-        prior = dc_replace(prior, init=args.prior)     # checked by Prior
-    from gravalign.budget import horizon_note, steps_for_hours
-    steps = steps_for_hours(hours, exp.h)          # rounded up; capped at 1e18 (the budget refuses it)
-    note = horizon_note(hours, exp.h, steps)
-    from gravalign.kalman import parse_form
-    parse_form(args.form)
-    from gravalign.budget import check_budget, estimate_run
-    from gravalign.imu_errors import parse_imu
-    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
-                    turn_jumps=not args.no_turn_jumps)
-    n = (18 if exp.dims == 3 else 14) + len(imu.state_names)
-    t_run, mem = estimate_run(n, 6, steps, args.form, False)
-    est = check_budget(f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} steps of h = "
-                       f"{exp.h:g} s, form {args.form!r}; two runs, the second for the prior-limited marks)",
-                       2 * t_run, mem, "ask for fewer hours or a longer step h")[0]
+    case = case_from_args(args, hours=hours, form=args.form)
+    steps = case.steps                              # rounded up; capped at 1e18 (the budget refuses it)
+    note = horizon_note(hours, case.exp.h, steps)
+    est = case.check_budget(runs=2, what=f"hours = {hours:g} ({steps if steps < 10 ** 9 else float(steps):.4g} "
+                                         f"steps of h = {case.exp.h:g} s, form {args.form!r}; two runs, the second "
+                                         f"for the prior-limited marks)")
     _announce("filter", est)
     if note:
         print(f"note: {note}", file=sys.stderr, flush=True)
-    progress = _progress("filter cycle")
-    if args.aid or args.rotation or imu.any:        # aids, IMU rotation, real-IMU errors (gravalign.imu_errors)
-        from gravalign.aids import aided_prior, check_aids
-        from gravalign.rotation import model_schedule, parse_rotation
-        aids, rot = check_aids(args.aid, "--aid"), parse_rotation(args.rotation, "--rotation")
-        opts = {"imu": imu} if imu.any else {}
-        dm = model_schedule(exp, rot, aids, **opts)
-        P0 = aided_prior(exp, dm.state_names, prior, aids, imu=imu)
-        P0s = aided_prior(exp, dm.state_names, prior.scaled(10.0), aids, imu=imu)
-        extra = {"aids": [a.label for a in aids], "rotation": rot.label, "imu_errors": imu.label}
-    else:
-        dm = discrete_model(exp)
-        P0 = prior.covariance(exp, dm.state_names)
-        P0s = prior.scaled(10.0).covariance(exp, dm.state_names)
-        extra = {}
-    run = covariance_run(dm, P0, steps, form=args.form, progress=progress)
-    from gravalign.kalman import prior_limits  # the data or the prior? (a second run, sigma0 x 10)
-    extra.update(prior_limits(dm, P0, steps, form=args.form, run=run, P0_scaled=P0s).as_dict())
+    done = case.run(progress=_progress("filter cycle"))
+    # the data or the prior? (a second run, sigma0 x 10)
+    P0s = case.covariance(done.model.state_names, case.prior.scaled(10.0))
+    extra = {"aids": [a.label for a in case.aids], "rotation": case.rotation.label, "imu_errors": case.imu.label}
+    extra.update(prior_limits(done.model, done.P0, steps, form=args.form, run=done.run, P0_scaled=P0s).as_dict())
+    run = done.run
     every = every or max(1, steps // 200)
     idx = list(range(0, steps + 1, every))
     if idx[-1] != steps:
         idx.append(steps)
-    return {"t": run.t[idx], "state_names": list(dm.state_names), "sigma": run.sigma[idx],
-            "form": run.form, "variant": exp.variant, **extra, **({"note": note} if note else {})}
+    return {"t": run.t[idx], "state_names": list(done.model.state_names), "sigma": run.sigma[idx],
+            "form": run.form, "variant": case.variant, **extra, "setup": case.setup(),
+            **({"note": note} if note else {})}
 
 
 def _figures(args):
@@ -165,18 +172,45 @@ def _figures(args):
     return {"files": files}
 
 
+def _margin(text) -> float:
+    """``--margin``: ``10%`` or a fraction ``0.1``, in [0, 10]."""
+    t = str(text).strip()
+    try:
+        val = float(t[:-1]) / 100 if t.endswith("%") else float(t)
+    except ValueError:
+        raise ValueError(f"--margin must be a percentage (10%) or a fraction (0.1) in [0, 10], got {text!r:.40}") \
+            from None
+    if not 0.0 <= val <= 10.0:
+        raise ValueError(f"--margin must lie in [0, 10] (0 % to 1000 %), got {text!r:.40}")
+    return val
+
+
 def _design(args):
-    from gravalign._prior import Prior
-    from gravalign.imu_errors import parse_imu
     from gravalign.realins import solve_attitude_sigma
-    from gravalign.validation import check_positive
-    exp = experiment_from_args(args, h=check_positive("h", args.h))
-    imu = parse_imu(args.scale_factor, args.arw, args.gnss_markov, args.gnss_velocity,
-                    turn_jumps=not args.no_turn_jumps)
-    prior = Prior(init=args.prior)                  # checked by Prior
-    return solve_attitude_sigma(exp, variant=exp.variant, rotation=args.rotation, hours=args.hours,
-                                target=args.target, aids=args.aid, prior=prior,
-                                errors={"imu": imu} if imu.any else None).as_dict()
+    from gravalign.validation import check_range
+    target = check_range("target", args.target, 1e-15, 1.0)
+    margin = _margin(args.margin)
+    case = case_from_args(args, hours=args.hours)
+    return solve_attitude_sigma(case=case, target=target, margin=margin, headroom=args.headroom).as_dict()
+
+
+#: the options that describe a filter case, shared by ``filter`` and ``design``
+CASE_OPTIONS = [
+    ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
+    ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
+    ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
+    ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
+                                                 "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
+    ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec]"
+                                                     "[:markov=0.1arcsec/1h] | azimuth:10arcsec (arcsec or rad; bias= is the tie, "
+                                                     "fixed in ox; mount turns with the IMU; markov: Gauss-Markov sigma/tau)")),
+    ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
+    ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
+    ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
+    ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
+    ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
+    ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn")),
+]
 
 
 #: name -> (handler, [(option, keyword arguments of add_argument)])
@@ -192,35 +226,16 @@ SUBCOMMANDS = {
         ("--h", dict(type=float, default=100.0, help="step h, s, in [1e-3, 86400] (paper: 100)")),
         ("--N", dict(default="2:2000", help="'a:b', 'a:b:step' or a comma list, each N in [2, 1000000]")),
         ("--dps", dict(type=int, default=50, help="significant digits, in [16, 2000] (paper: 50)"))]),
-    "filter": (_filter, "sigma of the Kalman filter of eq. (8) over time", [
-        ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
-        ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
+    "filter": (_filter, "sigma of the Kalman filter of eq. (8) over time", CASE_OPTIONS + [
         ("--form", dict(default="sqrt", help="; ".join(f"{f.name}: {f.description}" for f in FORMS.values()))),
-        ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
-        ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
-                                                     "(INS initialised at the GNSS fix: dq0 = Q beta0 + e, dp0 = -s W beta0 + s' Omega e)")),
-        ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)")),
-        ("--aid", dict(action="append", default=[], help="aid, repeatable: attitude:1arcsec[:tie=0.1arcsec][:mount=5arcsec] | azimuth:10arcsec (arcsec or rad; bias= is the tie, fixed in ox; mount turns with the IMU)")),
-        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
-        ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
-        ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
-        ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
-        ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
-        ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
-    "design": (_design, "largest attitude-reference sigma meeting a target on sigma(g1..3) at the horizon", [
-        ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
-        ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0")),
+        ("--every", dict(type=int, default=0, help="output every n-th step, >= 0 (0: ~200 rows)"))]),
+    "design": (_design, "largest attitude-reference sigma meeting a target on sigma(g1..3) at the horizon "
+                        "(the --aid attitude entry is the reference: its tie, mount and markov are kept, the solver "
+                        "sets its white sigma)", CASE_OPTIONS + [
         ("--target", dict(type=float, default=1e-6, help="target on sigma of g1, g2, g3 at T, m/s^2, in [1e-15, 1]")),
-        ("--aid", dict(action="append", default=[], help="extra aid, repeatable: azimuth:10arcsec; "
-                       "attitude:1arcsec:bias=5arcsec gives the reference's bias (its sigma is only the start)")),
-        ("--rotation", dict(default=None, help="IMU indexing: z180:30min | z90:30min | z180x180:30min (s, min, h)")),
-        ("--prior", dict(default="independent", help="independent (the paper's diagonal P0) | consistent "
-                                                     "(INS initialised at the GNSS fix)")),
-        ("--scale-factor", dict(default=None, help="scale-factor sigmas per axis: accel=1ppm,gyro=1ppm (random constants)")),
-        ("--arw", dict(default=None, help="gyro angle random walk: 0.001deg/rth (deg/sqrt(h)) or 1e-6rad/rts")),
-        ("--gnss-markov", dict(default=None, help="correlated GNSS position error: SIGMAm:TAU, e.g. 0.3m:30min")),
-        ("--gnss-velocity", dict(default=None, help="white GNSS velocity noise on J^p, m/s (default: the fixed-base assumption, none)")),
-        ("--no-turn-jumps", dict(action="store_true", help="leave out the attitude jump theta S^g of each turn"))]),
+        ("--margin", dict(default="0", help="robust design: every stated error sigma x (1 + F) at once; 10%% or 0.1, in [0, 10]")),
+        ("--headroom", dict(action="store_true", help="also find, per error source, the factor it alone may grow "
+                                                      "at the answer before the target is missed"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),
@@ -237,6 +252,8 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (_, help_, options) in SUBCOMMANDS.items():
         sp = sub.add_parser(name, help=help_)
         _common(sp)
+        if name == "design":                       # one default variant for the solver, API and CLI
+            sp.set_defaults(variant="derived-gradient")
         for opt, kw in options:
             sp.add_argument(opt, **kw)
     return parser

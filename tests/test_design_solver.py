@@ -51,19 +51,26 @@ def test_root_checked_inside_and_outside(solution):
 
 def test_out_of_reach_names_the_floor_and_its_source():
     # a fixed IMU cannot tell g3 from f3 (both enter dp3' with coefficient 1): a target far below
-    # the accelerometer sigma 1e-6 m/s^2 is out of reach, and g3 is anti-correlated with f3
+    # the accelerometer sigma 1e-6 m/s^2 is out of reach, and the source is the accelerometer
     sol = solve_attitude_sigma(EXP, rotation=None, hours=2.0, target=1e-8)
     assert not sol.reachable and sol.attitude_sigma is None
     assert sol.floor.attitude_sigma == 1e-12 and not sol.floor.meets
     assert max(sol.floor.sigma_g) > 1e-8
-    assert sol.limiting == "g3" and sol.floor_state == "f3" and sol.floor_correlation < -0.9
+    assert sol.limiting == "g3" and sol.limiting_source == "accelerometer"
+    # the attribution, checked by a run built by hand with sigma^f 1000x smaller
+    exp = EXP.replace(sig_f=1e-9)
+    run = run_config(exp, "derived-gradient", AidConfig("", None, ("attitude:1e-12rad",)), 2.0)[2]
+    g3 = run.sigma[-1, list(run.state_names).index("g3")]
+    assert sol.attribution["accelerometer"] == pytest.approx(1 - g3 ** 2 / sol.floor.sigma_g[2] ** 2, abs=1e-9)
+    assert sol.attribution["accelerometer"] > 0.99
 
 
 @pytest.mark.parametrize("kw,needle", [
     (dict(target=0.0), "target must lie in"), (dict(target=-1.0), "target must lie in"),
     (dict(hours=0.0), "hours must be > 0"), (dict(rtol=0.5), "rtol must lie in"),
     (dict(rotation="z45:3min"), "rotation must be a rotation"), (dict(aids=("foo",)), "aid must be"),
-    (dict(errors={"warp": 1}), "errors: an option is not known"),
+    (dict(errors={"warp": 1}), "errors: an option is not known"), (dict(margin=-0.1), "margin must lie in"),
+    (dict(margin="10%"), "margin must"), (dict(headroom="yes"), "headroom must"),
 ])
 def test_bad_input_is_a_value_error(kw, needle):
     args = dict(rotation=ROT, hours=0.5, target=TARGET)

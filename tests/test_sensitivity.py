@@ -79,11 +79,11 @@ def test_errors_reach_the_solver_and_the_cli(capsys):
     # with a 1-ppm accelerometer scale factor the vertical is out of reach of 0.1 mGal (floor ~ 0.98 mGal)
     imu = ImuErrors(accel_scale=1 * PPM)
     sol = solve_attitude_sigma(EXP, rotation=ROT, hours=2.0, target=1e-6, errors={"imu": imu})
-    assert not sol.reachable and sol.limiting == "g3" and sol.floor_state == "sa3"
+    assert not sol.reachable and sol.limiting == "g3" and sol.limiting_source == "accel_scale"
     rc = main(["design", "--variant", "derived-gradient", "--rotation", ROT, "--hours", "2", "--h", "60",
                "--target", "1e-6", "--scale-factor", "accel=1ppm", "--json"])
     out = json.loads(capsys.readouterr().out)
-    assert rc == 0 and out["reachable"] is False and out["floor_state"] == "sa3"
+    assert rc == 0 and out["reachable"] is False and out["limiting_source"] == "accel_scale"
     assert out["sigma_g"][2] == pytest.approx(sol.sigma_g[2], rel=1e-12)
 
 

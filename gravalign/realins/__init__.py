@@ -2,7 +2,8 @@
 
 Parts (private): ``_configs`` (aid configurations, :func:`run_config`, :func:`aid_table`),
 ``_truth`` (realisability and the nonlinear-truth runs), ``_design`` (design sweeps, pairs,
-plain answers), ``_solver`` (the design solver: the largest reference sigma meeting a target),
+plain answers), ``_solver`` (the design solver: the largest reference sigma meeting a target, its margin,
+headroom and the source that decides it),
 ``_psi`` (the psi-angle error model, eigen-periods, the longitude direction), ``_peer`` (the inu
 comparison).
 """
@@ -14,10 +15,10 @@ from gravalign.realins._configs import (
     AidTable,
     TableRow,
     aid_table,
+    config_case,
     run_config,
 )
 from gravalign.realins._design import (
-    G_NAMES,
     DesignSweep,
     PairStudy,
     PlainAnswers,
@@ -58,8 +59,17 @@ from gravalign.realins._sensitivity import (
     case_run,
     sensitivity,
 )
-from gravalign.realins._solver import SIGMA_MAX, SIGMA_MIN, DesignCheck, DesignSolution, solve_attitude_sigma
+from gravalign.realins._solver import (
+    HEADROOM_MAX,
+    KNIFE_EDGE,
+    SIGMA_MAX,
+    SIGMA_MIN,
+    DesignCheck,
+    DesignSolution,
+    round_down,
+    solve_attitude_sigma,
+)
 from gravalign.realins._tide_effect import TideEffect, tide_effect, tide_residuals
 from gravalign.realins._truth import Realisability, aided_truth, realisability
 
-__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'EigenPeriods', 'G_NAMES', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SENSITIVITY_CASES', 'SENSITIVITY_KEYS', 'SIGMA_MAX', 'SIGMA_MIN', 'Sensitivity', 'SensitivityBar', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'case_run', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'run_config', 'sensitivity', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']
+__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'HEADROOM_MAX', 'KNIFE_EDGE', 'EigenPeriods', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SENSITIVITY_CASES', 'SENSITIVITY_KEYS', 'SIGMA_MAX', 'SIGMA_MIN', 'Sensitivity', 'SensitivityBar', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'config_case', 'case_run', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'round_down', 'run_config', 'sensitivity', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']

@@ -22,14 +22,13 @@ import numpy as np
 
 from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
-from gravalign.aids import aided_prior, check_aids
-from gravalign.budget import check_budget, estimate_run
+from gravalign.aids import check_aids
+from gravalign.case import Case
 from gravalign.imu_errors import ImuErrors
-from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs, parse_form
 from gravalign.observability import gramian_observability
-from gravalign.rotation import model_schedule, parse_rotation
+from gravalign.rotation import parse_rotation
 from gravalign.units import ARCSEC, MGAL
-from gravalign.validation import check_flag, check_instance, check_positive
+from gravalign.validation import check_instance
 
 
 @dataclass(frozen=True)
@@ -120,24 +119,21 @@ def run_config(exp: Experiment, variant: str, config: AidConfig, hours: float = 
     """
     check_experiment(exp)
     check_config(config)
-    hours = check_positive("hours", hours)
-    row, _ = parse_form(form)
-    keep = check_flag("keep", keep)
     if imu is not None and not isinstance(imu, ImuErrors):
         raise ValueError(f"imu must be an ImuErrors (gravalign.imu_errors) or None, got {type(imu).__name__}")
     if prior is not None and not isinstance(prior, Prior):
         raise ValueError(f"prior must be a Prior or None, got {type(prior).__name__}")
-    steps = int(round(min(hours * 3600 / exp.h, 1e18)))
-    if steps < 1:
-        raise ValueError(f"hours must cover at least one step h = {exp.h:g} s, got {hours:g}")
-    # the horizon's own estimate (the 18 states of eq. (3)), so that a refusal names hours;
-    # covariance_run checks again with the aided model's size
-    check_budget(f"hours = {hours:g} ({steps} steps of h = {exp.h:g} s) with form {form!r}",
-                 *estimate_run(18, 6, steps, form, keep and row.float64), "ask for a shorter horizon")
-    opts = {"imu": imu} if imu is not None and imu.any else {}
-    m = model_schedule(exp, config.rotation, config.aids, variant=variant, **opts)
-    P0 = aided_prior(exp, m.state_names, prior, config.aids, variant=variant, imu=opts.get("imu"))
-    return m, P0, covariance_run(m, P0, steps, form=form, keep=keep)
+    done = config_case(exp, variant, config, hours, prior, form, imu).run(keep=keep)
+    return done.model, done.P0, done.run
+
+
+def config_case(exp: Experiment, variant: str, config: AidConfig, hours: float = 24.0, prior=None,
+                form: str = "sqrt", imu=None) -> Case:
+    """The :class:`~gravalign.case.Case` of a variant and an aid configuration (the arguments of
+    :func:`run_config`; None: no IMU errors, the default prior)."""
+    return Case(exp=exp, variant=variant, rotation=config.rotation, aids=config.aids,
+                imu=ImuErrors() if imu is None else imu, prior=Prior() if prior is None else prior,
+                hours=hours, form=form)
 
 
 def check_config(config, name: str = "config") -> AidConfig:
@@ -293,14 +289,17 @@ class AidTable:
 def _cell(args):
     """One table cell: (label, variant, config, hours, FilterRun sigmas at hours, names, GramianResult)."""
     exp, lab, var, cfg, hours, prior, dps = args[:7]
-    m, P0, run = run_config(exp, var, cfg, max(hours), prior)
+    case = config_case(exp, var, cfg, max(hours), prior)
+    done = case.run()
+    run = done.run
     rk = None
     if dps is not None:
         rk = gramian_observability(exp, cfg.rotation, cfg.aids, variant=var, dps=dps)
     marks = {}
     if len(args) > 7 and args[7]:                    # prior marks: the same run with the scaled prior
-        P0s = aided_prior(exp, m.state_names, (prior or Prior()).scaled(np.sqrt(PRIOR_SCALE)), cfg.aids, variant=var)
-        S2 = covariance_run(m, P0s, len(run.t) - 1).at_hours(hours)
+        from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
+        P0s = case.covariance(done.model.state_names, case.prior.scaled(np.sqrt(PRIOR_SCALE)))
+        S2 = covariance_run(done.model, P0s, len(run.t) - 1).at_hours(hours)
         names = list(run.state_names)
         gi = [names.index(f"g{i}") for i in (1, 2, 3)]
         marks = {h: tuple(marks_from_runs(["g1", "g2", "g3"], run.at_hours([h])[0][gi], S2[k][gi]).limited[f"g{i}"]

@@ -15,6 +15,7 @@ import numpy as np
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign.aids import check_aids
+from gravalign.case import G_NAMES
 from gravalign.realins._configs import CONFIGS, AidConfig, AidTable, check_config, run_config
 from gravalign.rotation import ROTATION_KINDS, parse_rotation
 from gravalign.units import ARCSEC
@@ -41,7 +42,6 @@ def _dwells(name, xs) -> np.ndarray:
 def _kind(kind) -> str:
     return check_choice("kind", kind, tuple(k for k in ROTATION_KINDS if k != "none"))
 
-G_NAMES = ("g1", "g2", "g3")
 
 
 @dataclass(frozen=True)

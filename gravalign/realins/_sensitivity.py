@@ -20,11 +20,9 @@ import numpy as np
 
 from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
-from gravalign.aids import Aid, aided_prior
+from gravalign.aids import Aid
+from gravalign.case import G_NAMES, Case
 from gravalign.imu_errors import ImuErrors
-from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
-from gravalign.realins._configs import AidConfig, run_config
-from gravalign.realins._design import G_NAMES
 from gravalign.realins._solver import solve_attitude_sigma
 from gravalign.realins._tide_effect import tide_effect
 from gravalign.units import ARCSEC, DEG_PER_RTH, MGAL, PPM
@@ -177,19 +175,14 @@ def case_run(exp: Experiment, key: str, attitude_sigma: float, rotation="z180x18
         from gravalign.gravity import normal_experiment
         exp = normal_experiment(exp.site.latitude, h=exp.h, sensors=exp.sensors, gnss=exp.gnss)
     aid = Aid("attitude", attitude_sigma, change.get("tie", 0.0), change.get("mount", 0.0))
-    cfg = AidConfig(key, rotation, (aid,))
-    prior, imu = change.get("prior"), change.get("imu")
-    m, _, run = run_config(exp, variant, cfg, hours, prior, imu=imu)
-    names = list(run.state_names)
-    gi = [names.index(n) for n in G_NAMES]
-    s = run.sigma[-1, gi]
+    prior, imu = change.get("prior") or Prior(), change.get("imu") or ImuErrors()
+    case = Case(exp=exp, variant=variant, rotation=rotation, aids=(aid,), imu=imu, prior=prior, hours=hours)
+    done = case.run()
+    s = done.sigma_g
     if not marks:
         return s, (False, False, False)
-    P0s = aided_prior(exp, m.state_names, (prior or Prior()).scaled(np.sqrt(PRIOR_SCALE)), cfg.aids,
-                      variant=variant, imu=imu if imu is not None and imu.any else None)
-    s2 = covariance_run(m, P0s, len(run.t) - 1).sigma[-1, gi]
-    lim = marks_from_runs(list(G_NAMES), s, s2).limited
-    return s, tuple(bool(lim[n]) for n in G_NAMES)
+    lim = case.prior_marks(done)
+    return s, tuple(lim[n] for n in G_NAMES)
 
 
 def _case(args):

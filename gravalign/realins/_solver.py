@@ -1,10 +1,10 @@
 """The design solver: the largest white sigma of an attitude reference that meets a target on g.
 
-:func:`solve_attitude_sigma` answers: with this rotation schedule, these extra aids and error
-options, over ``hours``, how poor may an attitude reference be (white noise sigma per sample,
-rad) so that sigma of all three components g1, g2, g3 at the horizon is at most ``target``
-(m/s^2)?  The answer is a root of the filter's own answer, not an interpolation between sweep
-points:
+:func:`solve_attitude_sigma` answers, for one :class:`~gravalign.case.Case` (schedule, aids with
+every field, IMU and GNSS errors, prior, horizon): how poor may the attitude reference be (white
+noise sigma per sample, rad) so that sigma of all three components g1, g2, g3 at the horizon is
+at most ``target`` (m/s^2)?  The answer is a root of the filter's own answer, not an
+interpolation between sweep points:
 
     F(x) = ln max_i sigma(g_i; sigma_a = e^x) - ln target = 0.
 
@@ -14,15 +14,26 @@ variance model sigma_i^2 = a_i + b_i sigma_a^2 (a floor plus the reference's sha
 two runs nearest the target, pushed 3 % past the predicted root; Brent's method
 (:func:`scipy.optimize.brentq`, tolerance ``rtol`` in ln sigma_a) closes it, and the root is the
 largest run that meets the target.  It is then checked by two further runs at 0.99 and 1.01
-times it: the first must meet the target, the second must miss it.  A solve of the chapter's
-cases takes 7 to 9 filter runs.
+times it: the first must meet the target, the second must miss it.  Every other field of the
+reference (its frame tie, mount bias, Gauss-Markov error) is kept as given: the solver sets the
+white sigma only.
 
-If even a perfect reference (sigma -> 1e-12 rad, the smallest the aid accepts) misses the
-target, the target is out of reach: the answer gives that floor, the component that sets it
-and the state most correlated with that component at the horizon (the error source that no
-reference removes, e.g. ``f3`` for the vertical without a flip).
+**What decides the answer.**  At the root (or, out of reach, at the floor of a perfect
+reference) the solver attributes the limiting component's variance to the error sources of the
+case (:meth:`~gravalign.case.Case.sources`): each source alone is removed (its sigma x
+:data:`~gravalign.case.REMOVED`) and the share of the variance that goes with it is recorded;
+``limiting_source`` is the source with the largest share (the design variable, the reference's
+white sigma, excluded), or ``"prior"`` when the limiting component is the prior's echo (the
+prior-limited mark of :mod:`gravalign.kalman`) and no source carries half of its variance (a
+source that does -- a mount bias that a fixed IMU cannot tell from the tilt -- is named, and the
+note says the sigma is the prior's echo).
 
-Every filter run is :func:`gravalign.realins.run_config` (square-root form).
+**Robust design.**  ``margin=F`` solves the case with every stated error sigma (all sources but
+the reference's white sigma) multiplied by 1 + F at once; the answer then meets the target
+with that margin.  ``headroom=True`` adds, for each source, the factor by which it alone may
+grow at the stated answer before the target is missed (a root in the factor, found the same
+way; at most :data:`HEADROOM_MAX`).  The stated answer is the root rounded *down* to three
+significant digits in arcsec, so that it meets the target as printed.
 """
 from __future__ import annotations
 
@@ -33,15 +44,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from gravalign._params import Experiment, check_experiment
-from gravalign.aids import Aid, check_aids
-from gravalign.realins._configs import AidConfig, run_config
-from gravalign.rotation import parse_rotation
+from gravalign._prior import Prior
+from gravalign.case import ERROR_SOURCES, G_NAMES, REMOVED, Case, source_value_text
+from gravalign.imu_errors import ImuErrors
 from gravalign.units import ARCSEC, MGAL
-from gravalign.validation import check_positive, check_range
+from gravalign.validation import check_flag, check_instance, check_range
 
 SIGMA_MIN = 1e-12      #: rad: the smallest attitude sigma an aid accepts (a "perfect" reference)
 SIGMA_MAX = 1.0        #: rad: the largest (a reference that tells nothing)
-from gravalign.realins._design import G_NAMES
+HEADROOM_MAX = 1e3     #: the largest headroom factor searched (a source that may grow 1000x does not limit)
+KNIFE_EDGE = 1.1       #: a design whose headroom on some source is below this factor is at a knife edge
 
 
 @dataclass(frozen=True)
@@ -75,43 +87,63 @@ class DesignSolution:
     Attributes
     ----------
     reachable : bool
-        Some reference sigma in [SIGMA_MIN, SIGMA_MAX] meets the target.
+        Some reference sigma in [SIGMA_MIN, SIGMA_MAX] meets the target (with the margin).
     attitude_sigma : float or None
         The root, rad (None when out of reach; SIGMA_MAX when even a useless reference meets it).
+    stated_sigma : float or None
+        The root rounded down to 3 significant digits in arcsec, rad: the answer as printed.
     target : float
         m/s^2.
     sigma_g : (3,) tuple
-        sigma(g1..3) at the root (or at the floor), m/s^2.
+        sigma(g1..3) at the root (or at the floor), m/s^2, of the solved (margined) case.
     limiting : str
         The component whose sigma equals the target at the root (or sets the floor).
+    limiting_source : str
+        The error source that sets the root or the floor (module docstring), or ``"prior"``.
+    attribution : dict
+        Source -> share of the limiting component's variance that goes when that source alone
+        is removed (0..1; the shares need not add to 1, sources interact).
+    prior : str
+        The prior's ``init`` (``"independent"`` or ``"consistent"``).
+    prior_limited : dict
+        Component -> True where its sigma at the answer is the prior's echo, not a result.
+    margin : float
+        F: every stated error sigma was multiplied by 1 + F.
+    headroom : dict
+        Source -> factor by which it alone may grow at the stated answer (nominal errors) before
+        the target is missed (empty unless asked; HEADROOM_MAX: at least that).
+    knife_edge : bool
+        Some source other than the reference has headroom below :data:`KNIFE_EDGE`.
     inside, outside : DesignCheck or None
         Runs at 0.99 and 1.01 times the root.
     floor : DesignCheck or None
         The run with a perfect reference (SIGMA_MIN), when it was needed.
-    floor_state : str or None
-        Out of reach only: the state most correlated with the limiting component at the horizon.
-    floor_correlation : float or None
-        That correlation coefficient.
     runs : int
         Filter runs made.
     seconds : float
         Wall time, s.
     setup : dict
-        variant, rotation, aids, hours, latitude, h, errors.
+        The full case solved (:meth:`~gravalign.case.Case.setup`), its sources and the margin.
     note : str
-        One sentence saying what the answer means.
+        What the answer means, in words: margin, headroom, what decides it.
     """
 
     reachable: bool
     attitude_sigma: float | None
+    stated_sigma: float | None
     target: float
     sigma_g: tuple
     limiting: str
+    limiting_source: str
+    attribution: dict
+    prior: str
+    prior_limited: dict
+    margin: float
+    headroom: dict
+    knife_edge: bool
     inside: DesignCheck | None
     outside: DesignCheck | None
     floor: DesignCheck | None
-    floor_state: str | None
-    floor_correlation: float | None
     runs: int
     seconds: float
     setup: dict = field(default_factory=dict)
@@ -119,59 +151,88 @@ class DesignSolution:
 
     def as_dict(self) -> dict:
         """JSON-ready fields; the root as ``attitude_sigma_arcsec`` (and ``_rad``)."""
-        s = self.attitude_sigma
+        s, st = self.attitude_sigma, self.stated_sigma
         return {"reachable": self.reachable, "attitude_sigma_arcsec": None if s is None else s / ARCSEC,
-                "attitude_sigma_rad": s, "target": self.target, "target_mgal": self.target / MGAL,
-                "sigma_g": list(self.sigma_g), "limiting": self.limiting,
+                "attitude_sigma_rad": s, "stated_sigma_arcsec": None if st is None else st / ARCSEC,
+                "target": self.target, "target_mgal": self.target / MGAL,
+                "sigma_g": list(self.sigma_g), "limiting": self.limiting, "limiting_source": self.limiting_source,
+                "attribution": dict(self.attribution), "prior": self.prior, "prior_limited": dict(self.prior_limited),
+                "margin": self.margin, "headroom": dict(self.headroom),
+                "headroom_capped": [k for k, v in self.headroom.items() if v >= HEADROOM_MAX],
+                "knife_edge": self.knife_edge,
                 "inside": None if self.inside is None else self.inside.as_dict(),
                 "outside": None if self.outside is None else self.outside.as_dict(),
                 "floor": None if self.floor is None else self.floor.as_dict(),
-                "floor_state": self.floor_state, "floor_correlation": self.floor_correlation,
                 "runs": self.runs, "seconds": self.seconds, "setup": self.setup, "note": self.note}
 
 
-def _split_aids(aids):
-    """(bias of the attitude reference, rad; its starting sigma, rad or None; the other aids)."""
-    bias, start, rest = 0.0, None, []
-    for a in check_aids(aids):
-        if a.kind == "attitude":
-            bias, start = a.bias, a.sigma
-        else:
-            rest.append(a)
-    return bias, start, tuple(rest)
+def round_down(sigma: float, digits: int = 3) -> float:
+    """``sigma`` (rad) rounded down to ``digits`` significant digits in arcsec, rad: a sigma
+    requirement rounds inward (the printed number still meets the target)."""
+    a = sigma / ARCSEC
+    e = math.floor(math.log10(a)) - digits + 1
+    r = math.floor(a / 10 ** e * (1 + 1e-12)) * 10 ** e
+    r = float(f"{r:.{digits}g}")
+    while r * ARCSEC > sigma:                          # never above the root
+        r = float(f"{r - 10 ** e:.{digits}g}")
+    return r * ARCSEC
+
+
+def _legacy_case(exp, variant, rotation, hours, aids, prior, errors):
+    """The case of the keyword interface (exp, variant, rotation, hours, aids, prior, errors)."""
+    exp = Experiment.paper() if exp is None else check_experiment(exp)
+    errors = dict(errors or {})
+    if not all(isinstance(k, str) for k in errors):
+        raise ValueError(f"errors must map option names (str) to values, got keys {list(errors)!r}")
+    unknown = sorted(set(errors) - {"imu"})
+    if unknown:
+        raise ValueError(f"errors: an option is not known: {unknown}; the one option is 'imu' (an ImuErrors)")
+    imu = errors.get("imu") or ImuErrors()
+    return Case(exp=exp, variant=variant, rotation=rotation, aids=aids, imu=imu,
+                prior=Prior() if prior is None else prior, hours=hours)
 
 
 def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-gradient",
                          rotation=None, hours: float = 24.0, target: float = 1e-6, aids=(), prior=None,
-                         errors=None, rtol: float = 1e-3, start: float | None = None) -> DesignSolution:
+                         errors=None, rtol: float = 1e-3, start: float | None = None, *, case: Case | None = None,
+                         margin: float = 0.0, headroom: bool = False, attribute: bool = True,
+                         executor=None) -> DesignSolution:
     """The largest white sigma of an attitude reference for which sigma(g1), sigma(g2),
-    sigma(g3) at ``hours`` are all <= ``target``.
+    sigma(g3) at the horizon are all <= ``target`` (module docstring).
 
     Parameters
     ----------
     exp : Experiment, optional
-        Site, sensors, step h (default :meth:`Experiment.paper`).
+        Site, sensors, step h (default :meth:`Experiment.paper`); with ``case``, not used.
     variant : str
-        Model variant.
+        Model variant (default ``"derived-gradient"``, as the command line's ``design``).
     rotation : str, RotationSchedule or None
         Indexing schedule spec (None: a fixed IMU).
     hours : float
         Horizon, h, > 0.
     target : float
-        sigma(g) target, m/s^2, in (0, 1].
+        sigma(g) target, m/s^2, in [1e-15, 1].
     aids : sequence of Aid or str
-        Further aids. An ``attitude`` entry gives the reference's bias (its sigma is only the
-        starting guess of the search, the solver sets the sigma); others (``azimuth``) are added
-        as they are.
+        Aids.  The ``attitude`` entry is the reference: its tie, mount and Gauss-Markov error
+        are kept, its sigma is only the starting guess; others (``azimuth``) are kept as they are.
     prior : Prior, optional
         Prior of the states of eq. (3) (default ``Prior()``).
     errors : mapping, optional
-        Further error options, passed to :func:`gravalign.realins.run_config` as keyword
-        arguments (none by default: today's model, the paper's sensors).
+        ``{"imu": ImuErrors(...)}``: errors of a real IMU and GNSS.
     rtol : float
         Relative tolerance of the root in sigma, in [1e-8, 1e-2].
     start : float, optional
         Starting guess, rad (default the attitude aid's sigma or 1 arcsec).
+    case : Case, optional
+        The whole case (replaces exp, variant, rotation, hours, aids, prior, errors).
+    margin : float
+        F in [0, 10]: solve with every stated error sigma x (1 + F) (module docstring).
+    headroom : bool
+        Also find each source's headroom at the stated answer.
+    attribute : bool
+        Attribute the limiting variance to the sources (one run per source).
+    executor : concurrent.futures.Executor, optional
+        Maps the attribution and headroom runs.
 
     Returns
     -------
@@ -181,36 +242,34 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
     from scipy.optimize import brentq
 
     t0 = time.perf_counter()
-    exp = Experiment.paper() if exp is None else check_experiment(exp)
-    hours = check_positive("hours", hours)
+    if case is None:
+        case = _legacy_case(exp, variant, rotation, hours, aids, prior, errors)
+    else:
+        check_instance("case", case, Case, "a Case (gravalign.case.Case)")
     target = check_range("target", target, 1e-15, 1.0)
-    if target <= 0:
-        raise ValueError(f"target must be > 0 m/s^2, got {target!r}")
     rtol = check_range("rtol", rtol, 1e-8, 1e-2)
-    rot = parse_rotation(rotation, "rotation")
-    bias, guess, rest = _split_aids(aids)
-    errors = dict(errors or {})
-    if not all(isinstance(k, str) for k in errors):
-        raise ValueError(f"errors must map option names (str) to values, got keys {list(errors)!r}")
+    margin = check_range("margin", margin, 0.0, 10.0)
+    headroom, attribute = check_flag("headroom", headroom), check_flag("attribute", attribute)
+    nominal = case
+    solved = case.scaled({k: 1.0 + margin for k in case.sources() if k != "reference"}) if margin else case
+    # one estimate for the whole solve (a root needs ~10 runs; attribution and headroom more)
+    n_src = len(solved.sources()) + 1
+    solved.check_budget(runs=12 + (n_src if attribute else 0) + (8 * n_src if headroom else 0),
+                        what=f"a design solve of {case.hours:g} h (h = {case.exp.h:g} s)")
+    ref = case.reference
+    guess = ref.sigma if ref is not None else ARCSEC
     if start is not None:
         guess = check_range("start", start, SIGMA_MIN, SIGMA_MAX)
-    guess = guess or ARCSEC
+    counter = {"runs": 0}
     cache: dict = {}
+    mp = executor.map if executor is not None else map
 
     def sig(s):
         """(3,) sigma(g) at the horizon with reference sigma s (rad), cached."""
         s = float(f"{s:.13g}")                    # exp(log(s)) is not always s: one run per value
         if s not in cache:
-            cfg = AidConfig("", None if rot.kind == "none" else rot, (Aid("attitude", s, bias),) + rest)
-            try:
-                run = run_config(exp, variant, cfg, hours, prior, **errors)[2]
-            except TypeError as exc:
-                if errors and "unexpected keyword" in str(exc):
-                    raise ValueError(f"errors: an option is not known to run_config: {exc}; "
-                                     f"given {sorted(errors)}") from None
-                raise
-            names = list(run.state_names)
-            cache[s] = tuple(float(run.sigma[-1, names.index(n)]) for n in G_NAMES)
+            cache[s] = tuple(float(x) for x in solved.with_reference(s).run().sigma_g)
+            counter["runs"] += 1
         return cache[s]
 
     def F(x):
@@ -220,9 +279,9 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
         g = sig(s)
         return DesignCheck(attitude_sigma=s, sigma_g=g, meets=bool(max(g) <= target))
 
-    setup = {"variant": variant, "rotation": rot.label, "aids": [a.label for a in rest],
-             "attitude_bias_arcsec": bias / ARCSEC, "hours": hours, "latitude": exp.site.latitude, "h": exp.h,
-             "errors": {k: repr(v) for k, v in errors.items()}}
+    setup = {**solved.setup(), "sources": nominal.sources(), "margin": margin,
+             "nominal_case": nominal.describe()}
+    common = dict(target=target, prior=nominal.prior.init, margin=margin, setup=setup)
     lo_x, hi_x = math.log(SIGMA_MIN), math.log(SIGMA_MAX)
     x0 = min(max(math.log(guess), lo_x), hi_x)
     f0 = F(x0)
@@ -231,26 +290,27 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
         floor = check(SIGMA_MIN)
         if not floor.meets:
             comp = G_NAMES[int(np.argmax(floor.sigma_g))]
-            state, rho = _most_correlated(exp, variant, rot, bias, rest, hours, prior, errors, comp)
+            what = _decide(solved.with_reference(SIGMA_MIN), comp, attribute, mp, counter)
+            src = what["limiting_source"]
             return DesignSolution(
-                reachable=False, attitude_sigma=None, target=target, sigma_g=floor.sigma_g, limiting=comp,
-                inside=None, outside=None, floor=floor, floor_state=state, floor_correlation=rho,
-                runs=len(cache) + 1, seconds=time.perf_counter() - t0, setup=setup,
+                reachable=False, attitude_sigma=None, stated_sigma=None, sigma_g=floor.sigma_g, limiting=comp,
+                headroom={}, knife_edge=False, inside=None, outside=None, floor=floor, **what, **common,
+                runs=counter["runs"], seconds=time.perf_counter() - t0,
                 note=f"out of reach: even a perfect reference (sigma = {SIGMA_MIN:g} rad) leaves sigma({comp}) = "
-                     f"{max(floor.sigma_g) / MGAL:.4g} mGal > {target / MGAL:.4g} mGal; {comp} is most "
-                     f"correlated with {state} (rho = {rho:+.3f}) at the horizon")
+                     f"{max(floor.sigma_g) / MGAL:.4g} mGal > {target / MGAL:.4g} mGal"
+                     + (f" with every stated error x{1 + margin:g}" if margin else "")
+                     + f"; the floor is set by {_source_words(src, nominal)}")
     elif x0 == hi_x:
-        return _no_reference(sig, target, cache, t0, setup)
+        return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
     # bracket the root.  Each guess comes from the variance model sigma_i^2 = a_i + b_i s^2 per
     # component (independent information adds: a floor a_i, and a share of the reference growing
-    # like s^2), fitted through the two nearest runs; the guess is pushed 2 % past the predicted
+    # like s^2), fitted through the two nearest runs; the guess is pushed 3 % past the predicted
     # root so that it lands on the far side.  Where the fit fails (b_i <= 0), a secant step of
     # slope 1 in log-log, growing at most x8 a time and by at most a factor 20 in sigma.
     d = -1.0 if f0 > 0 else 1.0
     pts = [(x0, f0)] + ([(lo_x, F(lo_x))] if floor is not None else [])
     dx = d * max(1.2 * abs(f0), 0.05)
     for _ in range(60):
-        # fit through the two runs nearest the target; the floor run only while there is no other
         runs_ = sorted((p for p in pts if p[0] != lo_x), key=lambda p: abs(p[1]))
         near = runs_[1] if len(runs_) > 1 else ((lo_x, None) if floor is not None else None)
         xa = runs_[0][0]
@@ -269,22 +329,117 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
         if (fb > 0) != (f0 > 0):
             break
         if xb == hi_x:                           # met even at SIGMA_MAX
-            return _no_reference(sig, target, cache, t0, setup)
-    # the tightest bracket the runs give: the largest sigma that meets, the smallest that misses
+            return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
     a = max(x for x, f in pts if f <= 0)
     b = min(x for x, f in pts if f > 0)
     brentq(F, a, b, xtol=rtol, rtol=4 * np.finfo(float).eps, maxiter=100)
     # brentq stops with a bracket narrower than xtol: its largest run that meets is the root
     root = max(k for k, g in cache.items() if max(g) <= target)
     g = sig(root)
+    comp = G_NAMES[int(np.argmax(g))]
     inside, outside = check(root * 0.99), check(root * 1.01)
-    return DesignSolution(reachable=True, attitude_sigma=root, target=target, sigma_g=g,
-                          limiting=G_NAMES[int(np.argmax(g))], inside=inside, outside=outside, floor=floor,
-                          floor_state=None, floor_correlation=None, runs=len(cache),
-                          seconds=time.perf_counter() - t0, setup=setup,
-                          note=f"largest reference sigma meeting {target / MGAL:.4g} mGal on g1, g2, g3: "
-                               f"{root / ARCSEC:.4g} arcsec (limited by {G_NAMES[int(np.argmax(g))]}); "
-                               f"x0.99 meets: {inside.meets}, x1.01 meets: {outside.meets}")
+    stated = round_down(root)
+    what = _decide(solved.with_reference(root), comp, attribute, mp, counter)
+    room = _headroom(nominal.with_reference(stated), target, mp, counter) if headroom else {}
+    knife = any(v < KNIFE_EDGE for k, v in room.items() if k != "reference")
+    note = (f"largest reference sigma meeting {target / MGAL:.4g} mGal on g1, g2, g3: {root / ARCSEC:.4g} arcsec "
+            f"(stated {stated / ARCSEC:.3g}″, rounded down), limited by {comp}, set by "
+            f"{_source_words(what['limiting_source'], nominal)}"
+            + (f"; with every stated error x{1 + margin:g} at once" if margin else "; no margin on the stated errors")
+            + f"; x0.99 meets: {inside.meets}, x1.01 meets: {outside.meets}"
+            + _room_words(room, knife) + _prior_words(what["prior_limited"]))
+    return DesignSolution(reachable=True, attitude_sigma=root, stated_sigma=stated, sigma_g=g, limiting=comp,
+                          headroom=room, knife_edge=knife, inside=inside, outside=outside, floor=floor, **what,
+                          **common, runs=counter["runs"], seconds=time.perf_counter() - t0, note=note)
+
+
+def _source_words(src: str, case: Case) -> str:
+    if src == "prior":
+        return "the prior (the limiting sigma is its echo, not a result)"
+    if src not in ERROR_SOURCES:
+        return src
+    val = case.sources().get(src)
+    return f"{src} ({ERROR_SOURCES[src][0]}" + (f", {source_value_text(src, val)})" if val else ")")
+
+
+def _room_words(room: dict, knife: bool) -> str:
+    if not room:
+        return ""
+    tight = sorted(((v, k) for k, v in room.items() if k != "reference"))[:2]
+    txt = "; headroom: " + ", ".join(f"{k} x{v:.3g}" + ("+" if v >= HEADROOM_MAX else "") for v, k in tight)
+    if knife:
+        v, k = tight[0]
+        txt += f" -- a knife edge: {k} may grow by only {100 * (v - 1):.2g} % before the target is missed"
+    return txt
+
+
+def _prior_words(lim: dict) -> str:
+    echo = [k for k, v in lim.items() if v]
+    return f"; {', '.join(echo)} prior-limited (the prior's echo, not a result)" if echo else ""
+
+
+def _without(args):
+    case, src = args
+    return tuple(float(x) for x in case.scaled({src: REMOVED}).run().sigma_g)
+
+
+def _decide(case: Case, comp: str, attribute: bool, mp, counter) -> dict:
+    """prior_limited marks, the attribution of ``comp``'s variance to each source and the limiting one."""
+    done = case.run()
+    marks = case.prior_marks(done)
+    counter["runs"] += 2
+    i = G_NAMES.index(comp)
+    full = float(done.sigma_g[i]) ** 2
+    share = {}
+    if attribute:
+        srcs = list(case.sources())
+        for src, g in zip(srcs, mp(_without, [(case, s) for s in srcs])):
+            share[src] = float(max(0.0, 1.0 - g[i] ** 2 / full))
+        counter["runs"] += len(srcs)
+    cand = {k: v for k, v in share.items() if k != "reference"}
+    top = max(cand, key=cand.get) if cand else None
+    if top is not None and (cand[top] >= 0.5 or not marks[comp]):
+        limiting = top                     # a source that carries most of it (a mount or tie that hides g)
+    elif marks[comp]:
+        limiting = "prior"                 # the echo of the prior, no source carries it
+    else:
+        limiting = "reference" if share else "not attributed"
+    return {"limiting_source": limiting, "attribution": share, "prior_limited": marks}
+
+
+def _grow(args):
+    """Headroom of one source: the largest factor k in [1, HEADROOM_MAX] evaluated at which max
+    sigma(g) <= target (the root in ln k closed to 0.1 %, taken from the side that meets)."""
+    from scipy.optimize import brentq
+    case, src, target = args
+    met = [0.0]
+    runs = [0]
+
+    def F(x):
+        runs[0] += 1
+        f = math.log(float(max(case.scaled({src: math.exp(x)}).run().sigma_g))) - math.log(target)
+        if f <= 0:
+            met.append(x)
+        return f
+
+    if F(0.0) > 0:
+        return 1.0, runs[0]
+    lo = 0.0
+    for x in (math.log(1.5), math.log(4.0), math.log(HEADROOM_MAX)):
+        if F(x) > 0:
+            brentq(F, lo, x, xtol=1e-3, maxiter=50)
+            return float(math.exp(max(met))), runs[0]
+        lo = x
+    return HEADROOM_MAX, runs[0]
+
+
+def _headroom(case: Case, target: float, mp, counter) -> dict:
+    srcs = list(case.sources())
+    out = {}
+    for src, (k, n) in zip(srcs, mp(_grow, [(case, s, target) for s in srcs])):
+        out[src] = k
+        counter["runs"] += n
+    return out
 
 
 def _variance_guess(sig, target, xa, xb):
@@ -302,25 +457,16 @@ def _variance_guess(sig, target, xa, xb):
     return math.log(min(roots))
 
 
-def _no_reference(sig, target, cache, t0, setup):
+def _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom):
     g = sig(SIGMA_MAX)
-    return DesignSolution(reachable=True, attitude_sigma=SIGMA_MAX, target=target, sigma_g=g,
-                          limiting=G_NAMES[int(np.argmax(g))], inside=None, outside=None, floor=None,
-                          floor_state=None, floor_correlation=None, runs=len(cache),
-                          seconds=time.perf_counter() - t0, setup=setup,
-                          note="the target is met with a reference of sigma 1 rad: no reference is needed")
-
-
-def _most_correlated(exp, variant, rot, bias, rest, hours, prior, errors, comp):
-    """The state (not g) most correlated with ``comp`` at the horizon with a perfect reference,
-    and the coefficient (Joseph-form covariance of the final step)."""
-    cfg = AidConfig("", None if rot.kind == "none" else rot, (Aid("attitude", SIGMA_MIN, bias),) + rest)
-    m, _, run = run_config(exp, variant, cfg, hours, prior, form="sqrt", keep=True, **errors)
-    P = run.P_post[-1]
-    names = list(m.state_names)
-    i = names.index(comp)
-    d = np.sqrt(np.clip(np.diag(P), 1e-300, None))
-    rho = P[i] / (d[i] * d)
-    cand = [j for j, nm in enumerate(names) if nm not in G_NAMES]
-    j = max(cand, key=lambda j: abs(rho[j]))
-    return names[j], float(rho[j])
+    comp = G_NAMES[int(np.argmax(g))]
+    what = _decide(solved.with_reference(SIGMA_MAX), comp, attribute, mp, counter)
+    room = _headroom(nominal.with_reference(SIGMA_MAX), common["target"], mp, counter) if headroom else {}
+    knife = any(v < KNIFE_EDGE for k, v in room.items() if k != "reference")
+    note = ("the target is met with a reference of sigma 1 rad: no reference is needed"
+            + _room_words(room, knife) + _prior_words(what["prior_limited"]))
+    if any(what["prior_limited"].values()):
+        note += " -- so the answer rests on the prior, not on the data"
+    return DesignSolution(reachable=True, attitude_sigma=SIGMA_MAX, stated_sigma=SIGMA_MAX, sigma_g=g,
+                          limiting=comp, headroom=room, knife_edge=knife, inside=None, outside=None, floor=None,
+                          **what, **common, runs=counter["runs"], seconds=time.perf_counter() - t0, note=note)

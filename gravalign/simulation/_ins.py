@@ -167,6 +167,8 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
     aid_bias : dict, optional
         Bias state name -> value, rad (default 0): ``ba1..3`` / ``bz3`` the frame tie (fixed in
         ox), ``bm1..3`` the attitude reference's mount bias (instrument axes, entering as M b^m).
+        An aid's Gauss-Markov error (``markov``) is drawn with the noise (``gnss_noise``), exact
+        AR(1) on the grid, and returned in ``info`` under its state names (``ca1..3``).
     imu : :class:`~gravalign.imu_errors.ImuTruth`, optional
         Realised scale factors (accelerometers read (I + diag S^a) M^T C F, gyros add
         diag S^g M^T w), angle random walk (white rate noise held over each RK4 step), the
@@ -345,6 +347,21 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
             J[:, 6:] += rng.standard_normal((K + 1, na)) * np.array(
                 [a.sigma for a in aids for _ in a.components])
     info = {"dt": dt, "form": form, "integrator": "RK4, fixed step"}
+    if gnss_noise and any(a.markov for a in aids):
+        # the aids' Gauss-Markov errors: exact AR(1) on the grid, from a generator of their own
+        # (the white noises above keep their draws), stationary from t = 0
+        mrng, r = np.random.default_rng((seed, 7)), 6
+        for a in aids:
+            if a.markov:
+                c = np.empty((K + 1, len(a.components)))
+                phi = np.exp(-h / a.markov_tau)
+                c[0] = a.markov * mrng.standard_normal(len(a.components))
+                for k in range(1, K + 1):
+                    c[k] = phi * c[k - 1] + a.markov * np.sqrt(1 - phi ** 2) * mrng.standard_normal(len(a.components))
+                J[:, r:r + len(a.components)] += c
+                for nm, col in zip(a.markov_names, c.T):
+                    info[nm] = col
+            r += len(a.components)
     if imu is not None:
         b = np.zeros((K + 1, 3))
         if imu.gnss_sigma:                    # exact AR(1) of the Gauss-Markov process on the grid
