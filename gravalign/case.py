@@ -55,7 +55,7 @@ from gravalign.rotation import model_schedule, parse_rotation
 from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_flag, check_instance, check_positive
 
-__all__ = ["Case", "CaseRun", "ERROR_SOURCES", "G_NAMES", "REMOVED"]
+__all__ = ["Case", "CaseRun", "ERROR_SOURCES", "G_NAMES", "REMOVED", "source_value_text"]
 
 G_NAMES = ("g1", "g2", "g3")        #: the gravity states of eq. (3)
 REMOVED = 1e-3                      #: factor on a source's sigma that stands for "removed" (variance x1e-6)
