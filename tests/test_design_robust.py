@@ -73,7 +73,7 @@ def test_solver_root_checked_through_the_filter_entry_point(capsys):
     assert sol.reachable and sol.attitude_sigma < 0.99 * plain.attitude_sigma     # the mount costs (2.5 % here, 12 % at 24 h, h = 20 s)
     for f, meets in ((0.99, True), (1.01, False)):
         g, _ = cli_filter_sigma_g(capsys, f"attitude:{sol.attitude_sigma * f!r}rad:mount=5arcsec")
-        assert (g.max() <= TARGET) is meets
+        assert bool(g.max() <= TARGET) is meets
     # z180 never reverses the vertical instrument axis: the vertical mount acts as a tie on beta3
     # and feeds g1 -- removing the mount gives back a share of sigma(g1)^2
     assert sol.limiting == "g1" and sol.attribution["mount"] > 0.05
