@@ -230,3 +230,39 @@ def sensitivity_plot(result):
         fig.suptitle(f"one assumption at a time: {result.setup.get('rotation')}, reference "
                      f"{result.attitude_sigma / ARCSEC:.3g}″, {result.setup.get('hours'):g} h")
     return fig
+
+
+def tradeoff_plot(trade):
+    """The largest white sigma of the reference against one other source (a design trade-off).
+
+    Parameters
+    ----------
+    trade : TradeOff
+        From :func:`gravalign.realins.tradeoff` (or ``robust_design(...).tradeoff``).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        White sigma (arcsec) against the source's sigma (arcsec for angles), the largest value
+        marked.
+    """
+    from gravalign.case import ERROR_SOURCES
+    if not hasattr(trade, "attitude_sigma") or not hasattr(trade, "largest"):
+        raise ValueError(f"trade must be a TradeOff (gravalign.realins.tradeoff), got {type(trade).__name__}")
+    angle = ERROR_SOURCES.get(trade.source, ("", ""))[1] == "rad"
+    k = 1 / ARCSEC if angle else 1.0
+    x = np.array(trade.values) * k
+    y = np.array(trade.attitude_sigma) / ARCSEC
+    with style():
+        fig, ax = plt.subplots(figsize=(6.4, 3.6))
+        ax.plot(x, y, "o-", color=PALETTE[0], label="largest white σ meeting the target")
+        if np.isfinite(trade.largest):
+            ax.axvline(trade.largest * k, color=PALETTE[3], ls=":", lw=1.5,
+                       label=f"largest {trade.source} (perfect reference): {trade.largest * k:.3g}"
+                             + ("″" if angle else ""))
+        ax.set_xlabel(f"{trade.source} σ" + (" (″)" if angle else f" ({ERROR_SOURCES[trade.source][1]})"))
+        ax.set_ylabel("reference white σ (″)")
+        ax.set_ylim(bottom=0)
+        ax.legend(fontsize=7, loc="upper right")
+        ax.set_title(f"trade-off at {trade.target / MGAL:g} mGal, {trade.setup.get('rotation', '')}", fontsize=9)
+    return fig

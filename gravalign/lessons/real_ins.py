@@ -24,11 +24,13 @@ from gravalign.realins import (
     inu_comparison,
     inu_simulator_divergence,
     realisability,
+    robust_design,
     run_config,
     sensitivity,
     solve_attitude_sigma,
     tide_effect,
 )
+from gravalign.case import Case
 from gravalign.units import MGAL
 
 __all__ = ["PriorEcho", "Studies", "prior_echo", "start"]
@@ -47,7 +49,10 @@ class Studies:
         ``"dwell"`` (the dwell sweep), ``"peer"`` (inu, 2 h, height aided), each label of
         :data:`~gravalign.realins.TRUTH_CASES`, ``"prior_echo"`` (:func:`prior_echo`),
         ``"sensitivity"`` (:func:`gravalign.realins.sensitivity` of z180x180:30min),
-        ``"design_z180"``, ``"design_fixed"`` (the design solver for z180:30min and a fixed IMU)
+        ``"design_z180"``, ``"design_fixed"`` (the design solver for z180:30min and a fixed IMU),
+        ``"design_z180_mount"``, ``"design_fixed_mount"`` (the same with a 5″ mount bias),
+        ``"robust"`` (:func:`gravalign.realins.robust_design` of z180x180:30min with a 5″ mount:
+        the tie trade-off and the design with a 10 % margin and its headroom),
         ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference) and
         ``"divergence"`` (the nonlinear simulator against free-inertial inu in 3D, central and
         normal field).
@@ -107,6 +112,12 @@ def start(exp: Experiment | None = None) -> Studies:
     jobs.update({"sensitivity": job(sensitivity, exp), "prior_echo": job(prior_echo, exp),
                  "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
                  "design_fixed": job(solve_attitude_sigma, exp, rotation=None),
+                 "design_z180_mount": job(solve_attitude_sigma, exp, rotation="z180:30min",
+                                          aids=("attitude:1arcsec:mount=5arcsec",)),
+                 "design_fixed_mount": job(solve_attitude_sigma, exp, rotation=None,
+                                           aids=("attitude:1arcsec:mount=5arcsec",)),
+                 "robust": job(robust_design, Case(exp=exp, rotation="z180x180:30min",
+                                                   aids=("attitude:1arcsec:mount=5arcsec",))),
                  "divergence": job(inu_simulator_divergence),
                  "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)
@@ -129,7 +140,9 @@ class PriorEcho:
     consistent : tuple of float
         max(sigma(g1), sigma(g2)) at 24 h for each, m/s^2.
     consistent_echo : tuple of float
-        G sigma0(beta) for each, m/s^2.
+        The two priors combined, (1/(G sigma0(beta))^2 + 1/sigma0(g)^2)^(-1/2), for each, m/s^2:
+        the attitude prior's echo G sigma0(beta) where it is the smaller, the gravity prior
+        sigma0(g) itself where that is (the default sigma0(beta) = 1e-3 rad).
     """
 
     dq0: tuple
@@ -141,7 +154,8 @@ class PriorEcho:
 
     def markdown(self) -> str:
         """The two priors' rows: one number per cell, mGal."""
-        out = ["| prior | σ0 | σ(g_h) 24 h (mGal) | echo of the prior (mGal) |", "|---|---|---|---|"]
+        out = ["| prior | σ0 | σ(g_h) 24 h (mGal) | echo of the prior (mGal): Gσ0(δq)/R, or Gσ0(β) and σ0(g) "
+               "combined |", "|---|---|---|---|"]
         out += [f"| independent, σ0(δq) | {d:g} m | {s / MGAL:.3g} | {e / MGAL:.3g} |"
                 for d, s, e in zip(self.dq0, self.independent, self.independent_echo)]
         out += [f"| consistent, σ0(β) | {b:g} rad | {s / MGAL:.3g} | {e / MGAL:.3g} |"
@@ -158,7 +172,7 @@ def _gh(exp, prior):
 def prior_echo(exp: Experiment | None = None, dq0=(1.0, 10.0, 100.0), beta0=(1e-3, 1e-5)) -> PriorEcho:
     """GNSS-only sigma(g_h) at 24 h under the independent prior (several sigma0(dq)) and the
     consistent prior (several sigma0(beta)), next to the closed-form echoes G sigma0(dq)/R and
-    G sigma0(beta).
+    (1/(G sigma0(beta))^2 + 1/sigma0(g)^2)^(-1/2) (the default sigma0(g) = 1e-3 m/s^2).
 
     Parameters
     ----------
@@ -179,4 +193,5 @@ def prior_echo(exp: Experiment | None = None, dq0=(1.0, 10.0, 100.0), beta0=(1e-
     ind = tuple(_gh(exp, Prior(dq=d)) for d in dq0)
     con = tuple(_gh(exp, Prior(beta=b, init="consistent")) for b in beta0)
     return PriorEcho(dq0=tuple(dq0), independent=ind, independent_echo=tuple(G * d / R for d in dq0),
-                     beta0=tuple(beta0), consistent=con, consistent_echo=tuple(G * b for b in beta0))
+                     beta0=tuple(beta0), consistent=con,
+                     consistent_echo=tuple((1 / (G * b) ** 2 + 1 / Prior().g ** 2) ** -0.5 for b in beta0))

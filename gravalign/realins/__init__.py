@@ -66,10 +66,18 @@ from gravalign.realins._solver import (
     SIGMA_MIN,
     DesignCheck,
     DesignSolution,
+    RobustDesign,
+    TradeOff,
+    answer_sentence,
+    design_table,
+    headroom_table,
+    largest_source,
+    robust_design,
     round_down,
     solve_attitude_sigma,
+    tradeoff,
 )
 from gravalign.realins._tide_effect import TideEffect, tide_effect, tide_residuals
 from gravalign.realins._truth import Realisability, aided_truth, realisability
 
-__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'HEADROOM_MAX', 'KNIFE_EDGE', 'EigenPeriods', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SENSITIVITY_CASES', 'SENSITIVITY_KEYS', 'SIGMA_MAX', 'SIGMA_MIN', 'Sensitivity', 'SensitivityBar', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'aided_truth', 'config_case', 'case_run', 'deflection_mgal', 'design_grid', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'round_down', 'run_config', 'sensitivity', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals']
+__all__ = ['AidConfig', 'AidTable', 'CONFIGS', 'DesignCheck', 'DesignSolution', 'DesignSweep', 'RobustDesign', 'TradeOff', 'HEADROOM_MAX', 'KNIFE_EDGE', 'EigenPeriods', 'LongitudeDirection', 'MODELS', 'PEER_CASES', 'PairStudy', 'PeerComparison', 'PlainAnswers', 'PsiEquivalence', 'Realisability', 'SENSITIVITY_CASES', 'SENSITIVITY_KEYS', 'SIGMA_MAX', 'SIGMA_MIN', 'Sensitivity', 'SensitivityBar', 'SimulatorDivergence', 'TRUTH_CASES', 'T_NED_ENU', 'TableRow', 'TideEffect', 'aid_table', 'answer_sentence', 'aided_truth', 'config_case', 'case_run', 'deflection_mgal', 'design_grid', 'design_table', 'design_sweep', 'dwell_sweep', 'eigen_periods', 'g_sigma_hv', 'headroom_table', 'inu_comparison', 'inu_simulator_divergence', 'longitude_direction', 'longitude_null_vector', 'matched_experiment', 'mgal_to_deflection_arcsec', 'pair_study', 'plain_answers', 'psi_equivalence', 'psi_model_matrix', 'psi_transform', 'realisability', 'largest_source', 'robust_design', 'round_down', 'run_config', 'sensitivity', 'solve_attitude_sigma', 'tide_effect', 'tide_residuals', 'tradeoff']

@@ -45,6 +45,7 @@ import numpy as np
 
 from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
+from gravalign.aids import Aid
 from gravalign.case import ERROR_SOURCES, G_NAMES, REMOVED, Case, source_value_text
 from gravalign.imu_errors import ImuErrors
 from gravalign.units import ARCSEC, MGAL
@@ -470,3 +471,242 @@ def _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, head
     return DesignSolution(reachable=True, attitude_sigma=SIGMA_MAX, stated_sigma=SIGMA_MAX, sigma_g=g,
                           limiting=comp, headroom=room, knife_edge=knife, inside=None, outside=None, floor=None,
                           **what, **common, runs=counter["runs"], seconds=time.perf_counter() - t0, note=note)
+
+
+@dataclass(frozen=True)
+class TradeOff:
+    """The largest white sigma of the reference against the sigma of one other source
+    (:func:`tradeoff`).
+
+    Attributes
+    ----------
+    source : str
+        The source varied (:data:`~gravalign.case.ERROR_SOURCES`).
+    values : tuple of float
+        Its sigmas, SI.
+    attitude_sigma : tuple of float
+        The solver's root at each (NaN where out of reach), rad.
+    largest : float
+        The largest sigma of the source with which a perfect reference still meets the target, SI
+        (the end of the curve; NaN when even zero misses).
+    target : float
+        m/s^2.
+    setup : dict
+        The case (:meth:`~gravalign.case.Case.setup`).
+    """
+
+    source: str
+    values: tuple
+    attitude_sigma: tuple
+    largest: float
+    target: float
+    setup: dict = field(default_factory=dict)
+
+
+def largest_source(case: Case, source: str, target: float = 1e-6, rtol: float = 1e-3) -> float:
+    """The largest sigma of ``source`` with which a perfect reference (SIGMA_MIN) still meets
+    ``target`` on g1..3: a root in ln sigma by Brent's method (monotone: a larger error never
+    lowers a posterior sigma), taken from the side that meets.  NaN when the source removed
+    (x :data:`~gravalign.case.REMOVED`) already misses."""
+    from scipy.optimize import brentq
+    if source not in ERROR_SOURCES or source == "reference":
+        raise ValueError(f"source must be one of {[k for k in ERROR_SOURCES if k != 'reference']}, got {source!r:.40}")
+    target = check_range("target", target, 1e-15, 1.0)
+    base = case.with_reference(SIGMA_MIN)
+    unit = 1.0 if source in ("gyro", "accelerometer", "gnss") else None
+    current = base.sources().get(source)
+    if current is None:                               # put the source in at a small value first
+        current = {"tie": ARCSEC, "mount": ARCSEC, "markov": ARCSEC}.get(source, unit)
+        if current is None:
+            raise ValueError(f"source {source!r} is not in the case; give it a sigma first")
+        ref = base.reference
+        base = base.replace(aids=(replace_aid(ref, source, current),) + tuple(a for a in base.aids if a is not ref))
+    met = []
+
+    def F(x):
+        f = math.log(float(max(base.scaled({source: math.exp(x) / current}).run().sigma_g))) - math.log(target)
+        if f <= 0:
+            met.append(x)
+        return f
+
+    lo, hi = math.log(current * REMOVED), math.log(current * HEADROOM_MAX)
+    if F(lo) > 0:
+        return float("nan")
+    while F(hi) <= 0:
+        lo, hi = hi, hi + math.log(HEADROOM_MAX)
+        if hi > math.log(current * 1e9):
+            return float(math.exp(lo))
+    brentq(F, lo, hi, xtol=rtol, maxiter=100)
+    return float(math.exp(max(met)))
+
+
+def replace_aid(aid, source: str, value: float):
+    """``aid`` with the field of ``source`` (tie, mount, markov) set to ``value``."""
+    from dataclasses import replace as dc_replace
+    attr = {"tie": "bias", "mount": "mount", "markov": "markov"}[source]
+    return dc_replace(aid, **{attr: value})
+
+
+def tradeoff(case: Case, source: str = "tie", fractions=(0.0, 0.25, 0.5, 0.75, 0.9), target: float = 1e-6,
+             executor=None) -> TradeOff:
+    """The design solver's white sigma against ``source`` at ``fractions`` of its largest value
+    (:func:`largest_source`): how much white noise a reference may have for a given tie (or mount,
+    Gauss-Markov sigma).
+
+    Parameters
+    ----------
+    case : Case
+        The case; it must carry an attitude reference for the aid sources.
+    source : str
+        ``"tie"``, ``"mount"``, ``"markov"`` or another source of :data:`~gravalign.case.ERROR_SOURCES`.
+    fractions : sequence of float
+        Fractions of the largest value, each in [0, 1).
+    target : float
+        m/s^2.
+    executor : concurrent.futures.Executor, optional
+        Maps the solves.
+
+    Returns
+    -------
+    TradeOff
+    """
+    check_instance("case", case, Case, "a Case (gravalign.case.Case)")
+    fr = [check_range(f"fractions[{i}]", f, 0.0, 0.999) for i, f in enumerate(fractions)]
+    if case.reference is None:
+        case = case.with_reference(ARCSEC)
+    top = largest_source(case, source, target)
+    if not np.isfinite(top):
+        return TradeOff(source, (), (), top, float(target), case.setup())
+    vals = [max(f * top, 0.0) for f in fr]
+    cases = []
+    for v in vals:
+        if source in ("tie", "mount", "markov"):
+            ref = case.reference
+            c = case.replace(aids=(replace_aid(ref, source, v),) + tuple(a for a in case.aids if a is not ref))
+        else:
+            cur = case.sources().get(source)
+            c = case.scaled({source: (v / cur) if cur else 0.0})
+        cases.append(c)
+    mp = executor.map if executor is not None else map
+    sols = list(mp(_solve_plain, [(c, target) for c in cases]))
+    roots = tuple(float("nan") if s is None else s for s in sols)
+    return TradeOff(source, tuple(vals), roots, top, float(target), case.setup())
+
+
+def _solve_plain(args):
+    case, target = args
+    sol = solve_attitude_sigma(case=case, target=target, attribute=False)
+    return sol.attitude_sigma if sol.reachable else None
+
+
+def answer_sentence(sol: DesignSolution, schedule: str = "") -> str:
+    """The plain answer of a design solve, every number from ``sol``: the stated reference sigma
+    (rounded down), the margin, the tightest headroom, the source that decides it, the prior."""
+    s = sol.setup
+    sched = schedule or ("a fixed IMU" if s.get("rotation") == "none" else s.get("rotation", ""))
+    tgt = f"{sol.target / MGAL:.3g} mGal"
+    if not sol.reachable:
+        return (f"With {sched}, {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h is out of reach even with a "
+                f"perfect reference: {sol.limiting} stays at {max(sol.sigma_g) / MGAL:.3g} mGal, set by "
+                f"{_source_words(sol.limiting_source, _case_of(sol))}.")
+    mg = f"every stated error ×{1 + sol.margin:g} at once" if sol.margin else "no margin on the stated errors"
+    txt = (f"With {sched}, an attitude reference of at most {sol.stated_sigma / ARCSEC:.3g}″ white noise per "
+           f"{s.get('h', 0):g}-s sample meets {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h ({mg}); "
+           f"{sol.limiting} is the limiting component, set by {_source_words(sol.limiting_source, _case_of(sol))}")
+    room = {k: v for k, v in sol.headroom.items() if k != "reference"}
+    if room:
+        k = min(room, key=room.get)
+        txt += (f"; the tightest headroom is {k}, which alone may grow ×{room[k]:.3g}"
+                + (" (a knife edge)" if sol.knife_edge else ""))
+    if any(sol.prior_limited.values()):
+        txt += f"; {', '.join(c for c, v in sol.prior_limited.items() if v)} are the prior's echo"
+    return txt + f" (prior: {sol.prior})."
+
+
+def _case_of(sol: DesignSolution) -> Case:
+    """A case carrying the nominal sources of a solution (for the words only)."""
+    class _Src:
+        def sources(self):
+            return sol.setup.get("sources", {})
+    return _Src()
+
+
+@dataclass(frozen=True)
+class RobustDesign:
+    """A design that survives its error budget (:func:`robust_design`).
+
+    Attributes
+    ----------
+    tradeoff : TradeOff
+        The white sigma against the frame tie (largest tie first found).
+    tie : float
+        The tie the design states: ``tie_fraction`` of the largest, rounded down, rad.
+    solution : DesignSolution
+        The solve with that tie, the margin and the headroom.
+    sentence : str
+        The plain answer (:func:`answer_sentence`).
+    """
+
+    tradeoff: TradeOff
+    tie: float
+    solution: DesignSolution
+    sentence: str
+
+
+def robust_design(case: Case, target: float = 1e-6, margin: float = 0.1, tie_fraction: float = 0.5,
+                  executor=None) -> RobustDesign:
+    """The largest tie a perfect reference tolerates, the white sigma against the tie, and the
+    design at ``tie_fraction`` of the largest tie solved with ``margin`` and headroom.
+
+    Parameters
+    ----------
+    case : Case
+        Schedule, reference (its mount and Gauss-Markov error kept), errors, prior, horizon.
+    target : float
+        m/s^2.
+    margin : float
+        F of :func:`solve_attitude_sigma`.
+    tie_fraction : float
+        Where on the tie axis the design sits, in (0, 1).
+    executor : concurrent.futures.Executor, optional
+        Maps the solves.
+
+    Returns
+    -------
+    RobustDesign
+    """
+    tie_fraction = check_range("tie_fraction", tie_fraction, 1e-3, 0.999)
+    tr = tradeoff(case, "tie", target=target, executor=executor)
+    if not np.isfinite(tr.largest):
+        raise ValueError(f"no frame tie lets this case meet {target / MGAL:g} mGal, even with a perfect reference")
+    tie = round_down(tie_fraction * tr.largest, 2)
+    ref = case.reference or Aid("attitude", ARCSEC)
+    c = case.replace(aids=(replace_aid(ref, "tie", tie),) + tuple(a for a in case.aids if a.kind != "attitude"))
+    sol = solve_attitude_sigma(case=c, target=target, margin=margin, headroom=True, executor=executor)
+    return RobustDesign(tr, tie, sol, answer_sentence(sol))
+
+
+def design_table(solutions: dict) -> str:
+    """Markdown: one line per labelled solution: the stated reference sigma (rounded down), the
+    limiting component and source, sigma(g3) and the +-1 % checks."""
+    out = ["| case | reference σ (″, stated) | limiting | set by | σ(g3) (mGal) | ×0.99 meets | ×1.01 meets |",
+           "|---|---|---|---|---|---|---|"]
+    for k, d in solutions.items():
+        sig = "out of reach" if not d.reachable else f"{d.stated_sigma / ARCSEC:.3g}"
+        chk = ("", "") if d.inside is None else (str(d.inside.meets), str(d.outside.meets))
+        out.append(f"| {k} | {sig} | {d.limiting} | {d.limiting_source} | {d.sigma_g[2] / MGAL:.3g} | "
+                   f"{chk[0]} | {chk[1]} |")
+    return "\n".join(out)
+
+
+def headroom_table(sol: DesignSolution) -> str:
+    """Markdown: each source's stated sigma, its share of the limiting variance and its headroom."""
+    src = sol.setup.get("sources", {})
+    out = ["| error source | stated σ | share of σ²(" + sol.limiting + ") | headroom (may grow ×) |", "|---|---|---|---|"]
+    for k, v in src.items():
+        room = sol.headroom.get(k)
+        rt = "" if room is None else (f"≥ {HEADROOM_MAX:g}" if room >= HEADROOM_MAX else f"{room:.3g}")
+        sh = sol.attribution.get(k)
+        out.append(f"| {k} ({ERROR_SOURCES[k][0]}) | {source_value_text(k, v)} | "
+                   f"{'' if sh is None else f'{sh:.2g}'} | {rt} |")
+    return "\n".join(out)
