@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 from gravalign._params import Experiment
 from gravalign._prior import Prior
+from gravalign.case import Case
 from gravalign.gridmap import shared_pool
 from gravalign.lessons.memo import memo
 from gravalign.realins import (
@@ -30,7 +31,6 @@ from gravalign.realins import (
     solve_attitude_sigma,
     tide_effect,
 )
-from gravalign.case import Case
 from gravalign.units import MGAL
 
 __all__ = ["PriorEcho", "Studies", "prior_echo", "start"]
