@@ -3,14 +3,15 @@ per chapter with the studies its cells call, each returning a :class:`~gravalign
 or a frozen dataclass, so that a chapter cell is one call and the numbers have one source.
 
 Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``observability``,
-``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`).
+``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`),
+``answers`` (an answer string parsed from a whitelisted syntax tree, never evaluated).
 """
 import importlib as _importlib
 
 from gravalign.lessons.exercises import check as _check
 
 _MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "real_ins", "report",
-            "exercises", "memo")
+            "exercises", "answers", "memo")
 
 
 def check(exercise_id, answer, strict=None):

@@ -8,7 +8,9 @@ computation, never a typed number), a tolerance that fits the question and a hin
 * ``"relative"``: a relative tolerance (sigmas);
 * ``"digits"``: an absolute tolerance in decimal digits (lg mu);
 * ``"choice"``: one of the listed options, exactly;
-* ``"symbolic"``: a sympy expression equal to the derived one (``simplify(a - b) == 0``).
+* ``"symbolic"``: an expression equal to the derived one, given as a sympy expression or as a
+  string that is parsed, never evaluated (:mod:`gravalign.lessons.answers`), and compared at
+  fixed points in 30-digit arithmetic.
 
 In a notebook::
 
@@ -376,9 +378,14 @@ def _scalar(answer):
     if isinstance(answer, (bool, np.bool_)):
         return None, "a number, not a bool"
     if isinstance(answer, str):
-        return None, f"a number, not the text {answer!r}"
+        return None, f"a number, not the text {answer[:40]!r}"
+    if isinstance(answer, (bytes, bytearray, memoryview)):
+        return None, "a number, not bytes"
     if isinstance(answer, numbers.Real):
-        return float(answer), None
+        try:
+            return float(answer), None
+        except OverflowError:
+            return None, "a number within float range (|x| < 1.8e308), not one that large"
     if isinstance(answer, (np.ndarray, list, tuple)):
         arr = np.asarray(answer, dtype=object)
         if arr.size == 1 and arr.ndim <= 1:
@@ -389,8 +396,10 @@ def _scalar(answer):
         if isinstance(answer, sp.Basic):
             if answer.is_number and answer.is_real:
                 return float(answer), None
-            return None, f"a number, not the expression {answer}"
+            return None, f"a number, not the expression {str(answer)[:60]}"
         return float(answer), None
+    except OverflowError:
+        return None, "a number within float range (|x| < 1.8e308), not one that large"
     except (TypeError, ValueError):
         return None, f"a number, not a {type(answer).__name__}"
 
@@ -404,19 +413,21 @@ def _judge(ex: Exercise, answer) -> Verdict:
         if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, (sp.Basic, numbers.Number, str)):
             return Verdict(ex.id, False, f"{ex.id}: expected a sympy expression (e.g. R*w1), "
                                          f"got a {type(answer).__name__}")
-        try:
-            a = sp.sympify(answer, locals={str(s): s for s in want.free_symbols}) if isinstance(answer, str) \
-                else sp.sympify(answer)
-        except (sp.SympifyError, SyntaxError, TypeError) as exc:
-            return Verdict(ex.id, False, f"{ex.id}: {answer!r} is not a sympy expression ({exc})")
-        # the reader's symbols may carry other assumptions: compare by name
+        from gravalign.lessons.answers import parse_answer, same_value
         names = {str(s): s for s in want.free_symbols}
+        try:
+            a = parse_answer(answer, names) if isinstance(answer, str) else \
+                answer if isinstance(answer, sp.Basic) else sp.Rational(str(answer))
+        except (ValueError, sp.SympifyError, TypeError) as exc:
+            return Verdict(ex.id, False, f"{ex.id}: {str(answer)[:60]!r} is not an expression this checker reads "
+                                         f"({str(exc)[:160]})")
+        # the reader's symbols may carry other assumptions: compare by name
         a = a.subs({s: names[str(s)] for s in a.free_symbols if str(s) in names})
-        if sp.simplify(a - want) == 0:
-            return Verdict(ex.id, True, f"{ex.id}: right ({a}).", 0.0)
         extra = sorted(str(s) for s in a.free_symbols if str(s) not in names)
+        if not extra and same_value(a, want, want.free_symbols):
+            return Verdict(ex.id, True, f"{ex.id}: right ({str(a)[:80]}).", 0.0)
         why = f"symbols {extra} do not occur in the answer" if extra else "the expressions differ"
-        if sp.simplify(a + want) == 0:
+        if not extra and same_value(a, -want, want.free_symbols):
             why = "the sign is wrong"
         return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(why))
     if ex.kind == "choice":

@@ -10,6 +10,16 @@ takes it from :func:`last_seconds` (the computation's own time, also when loaded
 
 Where: ``$GRAVALIGN_MEMO_DIR`` if set; else ``_build/.gravalign_memo`` of the checkout that
 holds the package (the book's ``_config.yml`` beside it); else ``~/.cache/gravalign/memo``.
+
+**An entry is data, never code.**  A built book or a memo folder travels (a CI artifact, a
+course's shared drive), so an entry is read by :class:`DataUnpickler`, which builds only the
+types of a whitelist -- the library's dataclasses, numpy arrays, scalars and dtypes, and the
+builtin containers -- and refuses every other global: no function is ever called on load, so
+a crafted entry cannot run a command.  Each entry carries its full key, checked on load: an
+entry copied from another call is not this call's value.  Any unreadable, foreign, mismatched
+or refused entry, and any folder that cannot be searched or written, is recomputed (said on
+stderr with ``GRAVALIGN_DEBUG=1``), never trusted; entries are written whole (a temporary
+sibling renamed into place).
 """
 from __future__ import annotations
 
@@ -22,7 +32,56 @@ import tempfile
 import time
 from functools import lru_cache
 
-__all__ = ["memo", "last_seconds", "memo_dir", "library_hash"]
+__all__ = ["DataUnpickler", "memo", "last_seconds", "memo_dir", "library_hash"]
+
+#: globals an entry may name besides the library's dataclasses (module, name)
+_SAFE_GLOBALS = {("numpy", "ndarray"), ("numpy", "dtype"), ("numpy.core.multiarray", "_reconstruct"),
+                 ("numpy._core.multiarray", "_reconstruct"), ("numpy.core.multiarray", "scalar"),
+                 ("numpy._core.multiarray", "scalar"), ("numpy._core.numeric", "_frombuffer"),
+                 ("numpy.core.numeric", "_frombuffer"), ("builtins", "complex"), ("builtins", "set"),
+                 ("builtins", "frozenset"), ("builtins", "slice"), ("builtins", "range"),
+                 ("collections", "OrderedDict")}
+_MAGIC = "gravalign-memo-1"
+
+
+class DataUnpickler(pickle.Unpickler):
+    """An unpickler that builds data only: the dataclasses of ``gravalign``, numpy arrays, and the
+    globals of :data:`_SAFE_GLOBALS`; any other global (a function, ``os.system``, a class of
+    another package) raises :class:`pickle.UnpicklingError` before anything is called."""
+
+    def find_class(self, module, name):
+        import dataclasses
+        if (module, name) in _SAFE_GLOBALS:
+            return super().find_class(module, name)
+        if module == "numpy.dtypes" and name.endswith("DType") and name.isalnum():   # dtype classes
+            return super().find_class(module, name)
+        if module == "gravalign" or module.startswith("gravalign."):
+            obj = super().find_class(module, name)
+            if isinstance(obj, type) and dataclasses.is_dataclass(obj):
+                return obj
+        raise pickle.UnpicklingError(f"memo entries hold data only; {module}.{name} is not allowed")
+
+
+def _debug(msg: str) -> None:
+    if os.environ.get("GRAVALIGN_DEBUG"):
+        print(f"gravalign.memo: {msg}", file=sys.stderr)
+
+
+def _load(path: pathlib.Path, key: str):
+    """(seconds, value) of the entry at ``path`` if it is a whole entry of ``key``; else None."""
+    try:
+        with path.open("rb") as fh:
+            entry = DataUnpickler(fh).load()
+    except FileNotFoundError:
+        return None
+    except (Exception, SystemExit) as exc:      # truncated, foreign, refused, unreadable
+        _debug(f"{path.name}: not loaded ({type(exc).__name__}: {str(exc)[:120]}); computing")
+        return None
+    if not (isinstance(entry, tuple) and len(entry) == 4 and entry[0] == _MAGIC and entry[1] == key
+            and isinstance(entry[2], float)):
+        _debug(f"{path.name}: not an entry of this call; computing")
+        return None
+    return entry[2], entry[3]
 
 _LAST = {"seconds": float("nan"), "loaded": False}
 
@@ -116,14 +175,11 @@ def memo(fn, *args, _exclude=("executor", "progress"), **kwargs):
         raise ValueError(f"fn must be callable, got {fn!r}")
     key = _key(fn, args, kwargs, set(_exclude))
     path = memo_dir() / f"{key}.pickle"
-    if os.environ.get("GRAVALIGN_STATIC_BOOK") != "1" and path.is_file():
-        try:
-            with path.open("rb") as fh:
-                seconds, value = pickle.load(fh)
-            _LAST.update(seconds=float(seconds), loaded=True)
-            return value
-        except Exception:                      # a truncated or foreign file: compute instead
-            pass
+    if os.environ.get("GRAVALIGN_STATIC_BOOK") != "1":
+        got = _load(path, key)
+        if got is not None:
+            _LAST.update(seconds=got[0], loaded=True)
+            return got[1]
     t0 = time.perf_counter()
     value = fn(*args, **kwargs)
     seconds = time.perf_counter() - t0
@@ -131,11 +187,12 @@ def memo(fn, *args, _exclude=("executor", "progress"), **kwargs):
     tmp = None
     try:
         path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile("wb", dir=path.parent, delete=False) as fh:
+        with tempfile.NamedTemporaryFile("wb", dir=path.parent, prefix=".tmp-", delete=False) as fh:
             tmp = fh.name
-            pickle.dump((seconds, value), fh, protocol=pickle.HIGHEST_PROTOCOL)
+            pickle.dump((_MAGIC, key, float(seconds), value), fh, protocol=pickle.HIGHEST_PROTOCOL)
         os.replace(tmp, path)
-    except Exception:                          # not picklable, read-only disk: just do not store
+    except Exception as exc:                   # not picklable, read-only disk: just do not store
+        _debug(f"{path.name}: not stored ({type(exc).__name__}: {str(exc)[:120]})")
         if tmp is not None and os.path.exists(tmp):
             os.unlink(tmp)
     return value
