@@ -28,6 +28,7 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import tempfile
 
 ENV = "GRAVALIGN_INSTRUCTOR"
 
@@ -81,6 +82,7 @@ def strip_solution_cells(nb) -> int:
 #: doctrees, jupyter-cache's executed notebooks, and the executed notebooks that cross-page
 #: ``{glue}`` references read
 CACHES = (".doctrees", ".jupyter_cache", "jupyter_execute")
+MARKER = ".gravalign-instructor"      #: the file that says an instructor _build was written by build_beside
 
 
 def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
@@ -91,7 +93,9 @@ def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
     root : path-like
         The book's folder (``_config.yml``), holding a finished reader's build in ``_build``.
     out : path-like
-        Output folder (created); any earlier build there is replaced.
+        Output folder (created).  An earlier instructor build there (its ``_build`` holds the
+        :data:`MARKER` this function writes) is replaced, whole, after the new one succeeded; a
+        ``_build`` that it did not write is refused, never deleted.
     warnings_are_errors : bool
         Pass ``-W`` (as the README's build does).
 
@@ -103,33 +107,60 @@ def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
     Raises
     ------
     ValueError
-        ``root`` holds no finished build, or ``out`` is ``root``, lies inside ``root/_build/html``
-        or is a file.
+        ``root`` holds no finished build; ``out`` is empty, ``root``, ``root/_build``, inside its
+        caches or ``_build/html``, under a file, not writable, or holds a ``_build`` of another
+        program.
     RuntimeError
         The build failed (its log in the message).
     """
+    if not isinstance(out, (str, os.PathLike)) or not str(out).strip():
+        raise ValueError(f"out must be a folder path (not empty), got {out!r:.60}")
     root, out = pathlib.Path(root).resolve(), pathlib.Path(out).resolve()
     built = root / "_build"
     missing = [c for c in CACHES + ("html",) if not (built / c).is_dir()]
     if missing:
         raise ValueError(f"root must hold a finished book build: {built} lacks {', '.join(missing)} "
                          "(run the README's book command first)")
-    if out == root or (built / "html") in (out, *out.parents):
-        raise ValueError(f"out must be neither the book's folder nor inside its _build/html, got {out}")
-    if out.exists() and not out.is_dir():
-        raise ValueError(f"out must be a folder (created if missing), got the file {out}")
+    if out == root or out == built or any((built / c) in (out, *out.parents) for c in CACHES + ("html",)):
+        raise ValueError(f"out must be neither the book's folder, its _build, nor inside its caches or "
+                         f"_build/html, got {out}")
+    for p in (out, *out.parents):
+        if p.exists() and not p.is_dir():
+            raise ValueError(f"out must be a folder (created if missing), but {p} is a file")
     target = out / "_build"
-    shutil.rmtree(target, ignore_errors=True)
-    target.mkdir(parents=True)
-    for c in CACHES:
-        shutil.copytree(built / c, target / c, symlinks=True)
+    marker = target / MARKER
+    if target.exists() and not marker.is_file() and (not target.is_dir() or any(target.iterdir())):
+        raise ValueError(f"out holds a _build this program did not create ({target}): it is left as it is; "
+                         f"give an empty or new folder")
+    try:
+        # build in a temporary sibling, then swap it in: the old instructor book stays whole until then
+        out.mkdir(parents=True, exist_ok=True)
+        stage = pathlib.Path(tempfile.mkdtemp(prefix=".instructor-", dir=out))
+        (stage / MARKER).write_text("written by book/_ext/instructor.py; replaced by its next run\n")
+        for c in CACHES:
+            shutil.copytree(built / c, stage / c, symlinks=True)
+    except OSError as exc:
+        raise ValueError(f"out cannot be written ({exc.strerror or exc}): {out}") from None
+    out_stage = stage.parent / (stage.name + "-out")
     jb = pathlib.Path(sys.executable).with_name("jupyter-book")
-    cmd = [str(jb if jb.exists() else "jupyter-book"), "build", str(root), "--path-output", str(out)]
+    # --path-output X writes X/_build: the stage's caches are moved under a folder of their own
+    out_stage.mkdir()
+    stage.rename(out_stage / "_build")
+    cmd = [str(jb if jb.exists() else "jupyter-book"), "build", str(root), "--path-output", str(out_stage)]
     if warnings_are_errors:
         cmd.append("-W")
     proc = subprocess.run(cmd, cwd=root, env={**os.environ, ENV: "1"}, capture_output=True, text=True)
     if proc.returncode != 0:
+        shutil.rmtree(out_stage, ignore_errors=True)          # ours: the stage this run made
         raise RuntimeError(f"the instructor build failed ({' '.join(cmd)}):\n{proc.stdout[-4000:]}{proc.stderr[-4000:]}")
+    if target.exists():                                        # ours (marker checked above): replaced
+        old = out / f".instructor-old-{os.getpid()}"
+        target.rename(old)
+        (out_stage / "_build").rename(target)
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        (out_stage / "_build").rename(target)
+    out_stage.rmdir()
     return target / "html"
 
 
@@ -158,4 +189,6 @@ if __name__ == "__main__":
     try:
         print(build_beside(pathlib.Path(__file__).resolve().parents[2], sys.argv[1]))
     except (ValueError, RuntimeError) as exc:
-        sys.exit(str(exc))
+        sys.exit(f"error: {exc}")
+    except KeyboardInterrupt:
+        sys.exit("interrupted: no instructor book written")

@@ -12,6 +12,8 @@ from gravalign.gravity._tides import (
     GAMMA,
     GM_MOON,
     GM_SUN,
+    STAR_FACTOR,
+    TIDE_FRAMES,
     TidePeaks,
     moon_sun_ecef,
     radial_displacement,
@@ -20,4 +22,4 @@ from gravalign.gravity._tides import (
     times_utc,
 )
 
-__all__ = ['AU', 'DELTA', 'EARTH_EQ_RADIUS', 'GAMMA', 'GM_MOON', 'GM_SUN', 'NormalField', 'TidePeaks', 'moon_sun_ecef', 'normal_experiment', 'normal_field', 'radial_displacement', 'tide_acceleration', 'tide_peaks', 'times_utc']
+__all__ = ['AU', 'DELTA', 'EARTH_EQ_RADIUS', 'GAMMA', 'GM_MOON', 'GM_SUN', 'NormalField', 'STAR_FACTOR', 'TIDE_FRAMES', 'TidePeaks', 'moon_sun_ecef', 'normal_experiment', 'normal_field', 'radial_displacement', 'tide_acceleration', 'tide_peaks', 'times_utc']

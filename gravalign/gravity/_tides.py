@@ -7,7 +7,12 @@ Astronomical Almanac (Moon ~0.3 deg, Sun ~0.01 deg: tides to about 1 %), the Ear
 from the GMST of IAU 1982 (UT1 = UTC, TT = UTC: seconds of time do not matter here).  The elastic
 Earth multiplies the vertical by the gravimetric factor delta = 1.16 and the horizontal, seen
 against the tilting ground, by the tilt factor gamma = 1 + k - h = 0.69 (Love numbers h = 0.61,
-k = 0.30); Longman's formulas (1959) are the rigid-Earth vertical of the same sum.
+k = 0.30); Longman's formulas (1959) are the rigid-Earth vertical of the same sum.  Which
+horizontal factor applies depends on what the INS's attitude is referred to: an INS levelled
+against the ground (a ground-tied reference, a base surveyed in the crust) tilts with it and sees
+1 + k - h; an INS whose attitude comes from the stars (a star tracker, a zenith camera) does not
+tilt with the ground's reference and sees the direct tide and the deformed Earth's potential,
+1 + k = 1.30 (``frame="star"``).
 
 Sizes at 45 deg (:func:`tide_peaks`, a year): vertical ~0.19 mGal, horizontal ~0.08 mGal --
 at the 0.1-mGal target, so "g is constant" needs a tide model.
@@ -28,7 +33,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from gravalign.validation import RANGES, check_flag, check_positive, check_range, check_real_array
+from gravalign.validation import RANGES, check_choice, check_flag, check_positive, check_range, check_real_array
 
 GM_MOON = 4.9028e12          #: m^3/s^2
 GM_SUN = 1.32712440018e20    #: m^3/s^2
@@ -36,7 +41,9 @@ AU = 1.495978707e11          #: m
 EARTH_EQ_RADIUS = 6378137.0  #: m (the lunar parallax is referred to it)
 LOVE_H, LOVE_K = 0.6078, 0.3010
 DELTA = 1 + LOVE_H - 1.5 * LOVE_K          #: gravimetric factor, 1.16
-GAMMA = 1 + LOVE_K - LOVE_H                #: tilt factor, 0.69
+GAMMA = 1 + LOVE_K - LOVE_H                #: tilt factor, 0.69: the horizontal against the tilting ground
+STAR_FACTOR = 1 + LOVE_K                   #: 1.30: the horizontal seen from a star-referenced (inertial) attitude
+TIDE_FRAMES = ("ground", "star")           #: what the horizontal is referred to (tide_acceleration's frame)
 _J2000 = _dt.datetime(2000, 1, 1, 12, 0, 0)
 
 
@@ -123,7 +130,7 @@ def _site(latitude, longitude, radius):
 
 
 def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6371000.0,
-                      elastic: bool = True) -> np.ndarray:
+                      elastic: bool = True, frame: str = "ground") -> np.ndarray:
     """Tidal acceleration of the Moon and the Sun at a site, in ox (east, north, up), m/s^2.
 
     Parameters
@@ -135,8 +142,11 @@ def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6
     radius : float
         Site's geocentric radius, m.
     elastic : bool
-        Multiply the horizontal by GAMMA and the vertical by DELTA (the elastic Earth); False:
-        the rigid Earth.
+        Multiply the horizontal by GAMMA (or STAR_FACTOR) and the vertical by DELTA (the elastic
+        Earth); False: the rigid Earth.
+    frame : {"ground", "star"}
+        What the horizontal is referred to: the tilting ground (GAMMA = 1 + k - h) or a
+        star-referenced attitude (STAR_FACTOR = 1 + k) (module docstring).
 
     Returns
     -------
@@ -147,6 +157,7 @@ def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6
     longitude = check_range("longitude", longitude, -180.0, 360.0)
     radius = check_range("radius", radius, *RANGES["radius"])
     elastic = check_flag("elastic", elastic)
+    frame = check_choice("frame", frame, TIDE_FRAMES)
     r, enu = _site(latitude, longitude, radius)
     moon, sun = moon_sun_ecef(days)
     a = np.zeros_like(moon)
@@ -155,7 +166,8 @@ def tide_acceleration(latitude: float, longitude: float, days, radius: float = 6
         a += gm * (dv / np.linalg.norm(dv, axis=1)[:, None] ** 3 - rb / np.linalg.norm(rb, axis=1)[:, None] ** 3)
     out = a @ enu.T
     if elastic:
-        out = out * np.array([GAMMA, GAMMA, DELTA])
+        gh = GAMMA if frame == "ground" else STAR_FACTOR
+        out = out * np.array([gh, gh, DELTA])
     return out
 
 
