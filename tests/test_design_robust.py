@@ -212,3 +212,19 @@ def test_markov_reference_against_an_augmented_state_monte_carlo():
     # the same data through a filter that ignores the correlation is overconfident on some component
     run_w = covariance_run(plain, P0p, K, keep=True)
     assert np.all(run_w.sigma[-1, 9:12] < run.sigma[-1, gi])
+
+
+def test_truth_nees_over_seeds():
+    from scipy.stats import chi2
+
+    from gravalign.realins import TRUTH_CASES, truth_nees
+    exp = ga.Experiment.paper(h=60.0)
+    _, var, grav, cfg = TRUTH_CASES[1]
+    ok = truth_nees(exp, var, grav, cfg, 1.0, seeds=12, names=("g1", "g3", "beta2"))
+    assert ok.interval == pytest.approx((chi2.ppf(0.005, 12) / 12, chi2.ppf(0.995, 12) / 12))
+    assert len(set(ok.seeds)) == 12 and all(ok.consistent.values()), ok.mean_z2
+    _, var, grav, cfg = TRUTH_CASES[2]             # gravity at the computed position: open vertical channel
+    bad = truth_nees(exp, var, grav, cfg, 2.0, seeds=4, names=("g3",))
+    assert not bad.consistent["g3"] and bad.mean_z2["g3"] > 10
+    with pytest.raises(ValueError, match="names must be states"):
+        truth_nees(exp, var, grav, cfg, 1.0, seeds=2, names=("zz",))

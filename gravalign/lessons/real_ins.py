@@ -30,6 +30,7 @@ from gravalign.realins import (
     sensitivity,
     solve_attitude_sigma,
     tide_effect,
+    truth_nees,
 )
 from gravalign.units import MGAL
 
@@ -53,6 +54,7 @@ class Studies:
         ``"design_z180_mount"``, ``"design_fixed_mount"`` (the same with a 5″ mount bias),
         ``"robust"`` (:func:`gravalign.realins.robust_design` of z180x180:30min with a 5″ mount:
         the tie trade-off and the design with a 10 % margin and its headroom),
+        ``"nees"`` (:func:`gravalign.realins.truth_nees` of the second truth case, 40 seeds),
         ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference) and
         ``"divergence"`` (the nonlinear simulator against free-inertial inu in 3D, central and
         normal field).
@@ -109,6 +111,8 @@ def start(exp: Experiment | None = None) -> Studies:
     jobs = {"realisability": job(realisability, exp), "attitude": job(design_sweep, exp),
             "dwell": job(dwell_sweep, exp), "peer": job(inu_comparison, 2.0, height_aided=True)}
     jobs.update({lab: job(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
+    _, var, grav, cfg = TRUTH_CASES[1]                  # the recommended design's filter, 40 seeds
+    jobs["nees"] = job(truth_nees, exp, var, grav, cfg, 3.0, seeds=40)
     jobs.update({"sensitivity": job(sensitivity, exp), "prior_echo": job(prior_echo, exp),
                  "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
                  "design_fixed": job(solve_attitude_sigma, exp, rotation=None),

@@ -23,7 +23,7 @@ from gravalign._variants import VARIANTS
 from gravalign.aids import check_aids
 from gravalign.experiments import KalmanResult
 from gravalign.kalman import filter_data
-from gravalign.realins._configs import check_config, run_config
+from gravalign.realins._configs import AidConfig, check_config, config_case, run_config
 from gravalign.rotation import parse_rotation
 from gravalign.simulation import (
     GRAVITY_MODES,
@@ -179,3 +179,80 @@ def aided_truth(exp: Experiment, variant: str, gravity: str, config: AidConfig, 
     xh = filter_data(m, run, sim.residuals(3))
     return KalmanResult(t=run.t, x=x, x_hat=xh, err=xh - x, sigma=run.sigma, state_names=tuple(names), exp=exp,
                         prior=prior, seed=seed, truth="nonlinear", gravity=gravity, run=run, simulation=sim)
+
+
+@dataclass(frozen=True)
+class TruthNees:
+    """The nonlinear-truth check over many seeds (:func:`truth_nees`).
+
+    Attributes
+    ----------
+    names : tuple of str
+        States checked.
+    mean_z2 : dict
+        Name -> mean over seeds of z^2 = (error / sigma)^2 at the horizon (1 when consistent).
+    interval : (float, float)
+        The two-sided 99 % interval of that mean for a consistent filter (chi^2 with ``seeds``
+        degrees of freedom, divided by ``seeds``).
+    consistent : dict
+        Name -> mean_z2 inside the interval.
+    seeds : tuple of int
+        The seeds run.
+    hours : float
+        Horizon, h.
+    """
+
+    names: tuple
+    mean_z2: dict
+    interval: tuple
+    consistent: dict
+    seeds: tuple
+    hours: float
+
+
+def _truth_z(args):
+    exp, variant, gravity, config, hours, seed, prior, idx = args
+    r = aided_truth(exp, variant, gravity, config, hours, seed=seed, prior=prior)
+    return (r.err[-1, idx] / r.sigma[-1, idx]).tolist()
+
+
+def truth_nees(exp: Experiment, variant: str, gravity: str, config: AidConfig, hours: float = 3.0,
+               seeds: int = 40, first_seed: int = 21, names=("g1", "g2", "g3", "beta1", "beta2", "beta3"),
+               prior=None, executor=None) -> TruthNees:
+    """:func:`aided_truth` for ``seeds`` seeds (spaced by 3: each run uses seed, seed+1, seed+2):
+    the mean normalised error squared per state at the horizon and its 99 % interval.
+
+    Parameters
+    ----------
+    exp, variant, gravity, config, hours, prior
+        As :func:`aided_truth`.
+    seeds : int
+        Number of seeds, in [2, 10000].
+    first_seed : int
+        The first seed.
+    names : sequence of str
+        States checked.
+    executor : concurrent.futures.Executor, optional
+        Maps the runs.
+
+    Returns
+    -------
+    TruthNees
+    """
+    from scipy.stats import chi2
+    check_experiment(exp)
+    seeds = check_count("seeds", seeds, minimum=2, maximum=10000)
+    first_seed = check_count("first_seed", first_seed, minimum=0, maximum=2 ** 62)
+    check_config(config)
+    all_names = list(config_case(exp, variant, config, hours, prior).model().state_names)
+    bad = [n for n in names if n not in all_names]
+    if bad:
+        raise ValueError(f"names must be states of the model ({', '.join(all_names)}), got {bad}")
+    idx = [all_names.index(n) for n in names]
+    ss = tuple(first_seed + 3 * i for i in range(seeds))
+    mp = executor.map if executor is not None else map
+    z = np.array(list(mp(_truth_z, [(exp, variant, gravity, config, hours, s, prior, idx) for s in ss])))
+    mz = {n: float(np.mean(z[:, k] ** 2)) for k, n in enumerate(names)}
+    lo, hi = chi2.ppf(0.005, seeds) / seeds, chi2.ppf(0.995, seeds) / seeds
+    return TruthNees(names=tuple(names), mean_z2=mz, interval=(float(lo), float(hi)),
+                     consistent={n: bool(lo <= v <= hi) for n, v in mz.items()}, seeds=ss, hours=float(hours))
