@@ -226,6 +226,19 @@ def test_sigma_g_joseph_form(exercise_id):
     assert s == pytest.approx(E.expected(exercise_id), rel=1e-3)
 
 
+def test_real_ins_1_is_decided_by_the_data():
+    """real_ins-1 (issue #22): the Joseph form (another algorithm) gives the same sigma, and that sigma
+    is not the prior's echo (the prior x10 leaves it) -- unlike GNSS alone."""
+    from gravalign.case import Case
+    p = E.EXERCISES["real_ins-1"].parameters
+    case = Case(variant=p["variant"], rotation=p["rotation"], aids=(p["aid"],), hours=p["hours"], form="joseph")
+    done = case.run()
+    assert max(done.sigma_g[:2]) / 1e-5 == pytest.approx(E.expected("real_ins-1"), rel=1e-6)
+    marks = case.replace(form="sqrt").prior_marks()
+    assert not marks["g1"] and not marks["g2"]
+    assert Case(variant=p["variant"], hours=p["hours"]).prior_marks()["g1"]      # GNSS alone: the echo
+
+
 def test_model_rank_R_from_singular_values():
     """R = E diag(sigma_q^2) E^T: its rank is the number of singular values of E above round-off."""
     m = ga.continuous_model(ga.Experiment.paper(latitude=30.0, dims=2))

@@ -195,8 +195,8 @@ def _solve_g_sigma_mgal(component: int, hours: float, sig_f: float, sig_v: float
     return float(g_sigma(exp, steps=steps)[component - 1]) / MGAL
 
 
-def _solve_realins_gnss_only(variant: str, hours: float) -> float:
-    return float(g_sigma_hv(Experiment.paper(), variant, AidConfig("GNSS only"), hours)[0]) / MGAL
+def _solve_realins_gh(variant: str, hours: float, rotation: str, aid: str) -> float:
+    return float(g_sigma_hv(Experiment.paper(), variant, AidConfig("", rotation, (aid,)), hours)[0]) / MGAL
 
 
 def _solve_realins_design(sigmas_arcsec: tuple, rotation: str, variant: str, hours: float, target_mgal: float):
@@ -287,11 +287,13 @@ _LIST = (
         _solve_g_sigma_mgal),
     _ex("real_ins-1", "real_ins",
         "sigma(g_horizontal) = max(sigma(g1), sigma(g2)) after 24 h, realisable model G0(q^) "
-        "(derived-gradient), GNSS only, in mGal.",
-        {"variant": "derived-gradient", "hours": 24.0}, "relative", 0.02, "mGal",
-        "gravalign.realins.g_sigma_hv(exp, variant, AidConfig('GNSS only'), hours) returns "
+        "(derived-gradient), flip schedule z180x180:30min and an unbiased 3-arcsec attitude reference, "
+        "in mGal (a sigma the data decide: not the prior's echo).",
+        {"variant": "derived-gradient", "hours": 24.0, "rotation": "z180x180:30min", "aid": "attitude:3arcsec"},
+        "relative", 0.02, "mGal",
+        "gravalign.realins.g_sigma_hv(exp, variant, AidConfig('', rotation, (aid,)), hours) returns "
         "(horizontal, vertical) in m/s^2.",
-        _solve_realins_gnss_only),
+        _solve_realins_gh),
     _ex("real_ins-2", "real_ins",
         "Design: with the flip rotation z180x180:30min, the coarsest attitude reference among 0.3, 1, 3, "
         "10 arcsec that brings all three sigma(g_i) to <= 0.1 mGal within 24 h (answer the arcsec "
