@@ -30,6 +30,7 @@ from gravalign.realins import (
     sensitivity,
     solve_attitude_sigma,
     tide_effect,
+    tradeoff,
     truth_nees,
 )
 from gravalign.units import MGAL
@@ -54,6 +55,7 @@ class Studies:
         ``"design_z180_mount"``, ``"design_fixed_mount"`` (the same with a 5″ mount bias),
         ``"robust"`` (:func:`gravalign.realins.robust_design` of z180x180:30min with a 5″ mount:
         the tie trade-off and the design with a 10 % margin and its headroom),
+        ``"markov"`` (the white sigma against a 1-h Gauss-Markov reference error, z180x180:30min),
         ``"nees"`` (:func:`gravalign.realins.truth_nees` of the second truth case, 40 seeds),
         ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference) and
         ``"divergence"`` (the nonlinear simulator against free-inertial inu in 3D, central and
@@ -122,6 +124,8 @@ def start(exp: Experiment | None = None) -> Studies:
                                            aids=("attitude:1arcsec:mount=5arcsec",)),
                  "robust": job(robust_design, Case(exp=exp, rotation="z180x180:30min",
                                                    aids=("attitude:1arcsec:mount=5arcsec",))),
+                 "markov": job(tradeoff, Case(exp=exp, rotation="z180x180:30min",
+                                              aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov"),
                  "divergence": job(inu_simulator_divergence),
                  "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)
