@@ -10,6 +10,7 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 ``budget``         time and memory estimates of a run, the refusal over the limits
 ``aids``           attitude / azimuth references (extra measurement rows and bias states)
 ``rotation``       IMU indexing schedules (time-varying models)
+``case``           one filter case: every entry point builds its run from a ``Case``
 ``kalman``         the filter of eq. (8) in every form, data filter, smoother, Monte Carlo
 ``observability``  ranks: Krylov at chosen digits, exact rationals, Gramians of turned models
 ``conditioning``   Fig. 1: mu(N) certified in Arb, and in float64
@@ -23,6 +24,7 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 ``explorers``      interactive figures: static (plotly) and live (ipywidgets)
 ``gridmap``        a function mapped over a parameter grid on worker processes
 ``lessons``        the chapters' plumbing, one module per chapter
+``output``         writing output safely: checked first, whole or absent, never deleting others' files
 ``cli``            the command line, ``python -m gravalign --help``
 =================  ==========================================================================
 
@@ -79,9 +81,9 @@ from gravalign.kalman import FilterBreakdown, FilterRun, covariance_run, filter_
 from gravalign.units import deg_per_hour, mgal, micro_g
 
 #: the modules and subpackages of the package, imported on first attribute access
-SUBMODULES = ("units", "validation", "budget", "aids", "rotation", "kalman", "observability", "conditioning",
-              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "imu_errors", "gravity", "figures", "explorers",
-              "gridmap", "lessons", "cli")
+SUBMODULES = ("units", "validation", "budget", "aids", "rotation", "case", "kalman", "observability", "conditioning",
+              "simulation", "experiments", "realins", "derivation", "sweeps", "naive", "imu_errors", "gravity", "figures",
+              "explorers", "gridmap", "lessons", "output", "cli")
 
 
 def variants() -> dict:
@@ -111,4 +113,4 @@ __all__ = [
     "working_digits", "PRIOR_RANGES", "Prior", "VARIANTS", "Variant", "get_variant", "register_variant",
     "variants", "SUBMODULES",
 ]
-__version__ = "0.1.0"
+__version__ = "0.2.0"     #: the one version (pyproject.toml reads it; ``gravalign --version``)

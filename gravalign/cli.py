@@ -246,8 +246,10 @@ SUBCOMMANDS = {
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of every subcommand."""
+    from gravalign import __version__
     parser = argparse.ArgumentParser(prog="python -m gravalign",
                                      description="INS alignment with 3D gravimetry (Devyatisilny & Chislov)")
+    parser.add_argument("--version", action="version", version=f"gravalign {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for name, (_, help_, options) in SUBCOMMANDS.items():
         sp = sub.add_parser(name, help=help_)
@@ -274,10 +276,21 @@ def main(argv: list[str] | None = None) -> int:
         breakdown, 130 interrupted (Ctrl-C), 141 standard output closed by its reader (no
         traceback).  argparse errors exit with 2 as well.
     """
-    args = build_parser().parse_args(argv)
     try:
+        args = build_parser().parse_args(argv)
+    except KeyboardInterrupt:
+        print("interrupted: stopped by Ctrl-C; no result written", file=sys.stderr)
+        return 130
+    try:
+        from gravalign.gridmap import one_blas_thread
+        one_blas_thread()                           # the same arithmetic as the workers (deterministic)
         result = SUBCOMMANDS[args.command][0](args)
+        clean = _finite_or_null(result)
+        text = json.dumps(clean, allow_nan=False) if args.json else "\n".join(_text(clean))
     except (ValueError, ArithmeticError) as exc:    # bad input; a filter form breaking down
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except ImportError as exc:                      # an optional dependency (the message names its extra)
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:                       # Ctrl-C: one line, no traceback, nothing printed
@@ -287,12 +300,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"error: {args.command} ran out of memory; ask for a smaller run", file=sys.stderr)
         return 2
     try:
-        clean = _finite_or_null(result)
-        print(json.dumps(clean, allow_nan=False) if args.json else "\n".join(_text(clean)))
+        sys.stdout.write(text + "\n")
         sys.stdout.flush()
     except BrokenPipeError:                         # the reader closed the pipe (| head): not an error
         _stdout_to_devnull()
         return 141
+    except KeyboardInterrupt:                       # Ctrl-C while writing: the output is cut, say so
+        _stdout_to_devnull()
+        print(f"interrupted: {args.command} stopped by Ctrl-C while writing; the output above is incomplete",
+              file=sys.stderr)
+        return 130
     return 0
 
 

@@ -5,7 +5,7 @@ import pathlib
 import pytest
 
 from gravalign.cli import main
-from gravalign.figures import check_output_dir
+from gravalign.output import check_output_dir
 
 
 @pytest.fixture

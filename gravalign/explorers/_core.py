@@ -59,6 +59,7 @@ import json
 import os
 from concurrent.futures import Executor
 
+from gravalign._optional import optional_import
 from gravalign.explorers._parts import SWITCH_JS, _control_layout, _plain, _shared_attributes
 from gravalign.gridmap import grid_map
 
@@ -104,7 +105,7 @@ class Explorer:
     """
 
     def __init__(self, key, controls, points, traces, titles, caption, layout=None, relayout=None):
-        import plotly.graph_objects as go
+        go = optional_import("plotly.graph_objects", "the static explorers")
         self.key, self.controls, self.points = key, tuple(controls), list(points)
         self.caption, self.titles = caption, list(titles)
         self.relayout = list(relayout) if relayout is not None else [{} for _ in self.points]
@@ -160,7 +161,7 @@ class Explorer:
         list of plotly.graph_objects.Scatter
             The point's traces, in drawing order.
         """
-        import plotly.graph_objects as go
+        go = optional_import("plotly.graph_objects", "the static explorers")
         p = self.index(point)
         out = []
         for r, t in enumerate(self.figure.data[self.starts[p]:self.starts[p] + self.counts[p]]):

@@ -27,6 +27,7 @@ import os
 import numpy as np
 
 import gravalign as ga
+from gravalign._optional import optional_import
 from gravalign._params import SENSOR_GRADES, Experiment
 from gravalign.budget import check_budget, estimate_run, steps_for_hours
 from gravalign.conditioning import float64_condition
@@ -92,7 +93,7 @@ class LiveExplorer:
         if _static_book():                   # no widget, no comm, no drawing: the note only
             self.controls, self.output, self.widget = {}, None, None
             return
-        import ipywidgets as W
+        W = optional_import("ipywidgets", "the live explorers")
 
         one_blas_thread()
         self.controls = dict(controls() if callable(controls) else controls)
@@ -324,7 +325,7 @@ def live_sigma_explorer() -> LiveExplorer:
         Around :func:`sigma_figure`.
     """
     def controls():
-        import ipywidgets as W
+        W = optional_import("ipywidgets", "the live explorers")
         return {"latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
                 "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),
                 "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors"),
@@ -379,7 +380,7 @@ def live_conditioning_explorer() -> LiveExplorer:
         Around :func:`conditioning_figure`.
     """
     def controls():
-        import ipywidgets as W
+        W = optional_import("ipywidgets", "the live explorers")
         return {"latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
                 "h": W.FloatSlider(100, min=10, max=500, step=10, description="h [s]"),
                 "variant": W.Dropdown(options=["paper", "derived"], value="paper", description="variant")}

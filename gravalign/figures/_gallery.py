@@ -5,10 +5,6 @@ so two runs with the same inputs give byte-identical files.
 """
 from __future__ import annotations
 
-import os
-import pathlib
-import tempfile
-
 import numpy as np
 
 from gravalign._params import Experiment
@@ -18,6 +14,7 @@ from gravalign.experiments import run_experiment, schuler_study
 from gravalign.figures._paper import FIGURE_NUMBERS, fig1, fig_errors, fig_sigmas
 from gravalign.figures._study import convergence_plot, schuler_comparison, singular_value_vs_latitude
 from gravalign.observability import smallest_singular_values
+from gravalign.output import atomic_write, check_output_dir
 from gravalign.simulation import VARIANT_OF_GRAVITY, convergence_study
 from gravalign.validation import check_count, check_flag, check_positive
 
@@ -28,81 +25,6 @@ FIGURE_NAMES = ("fig1_conditioning", "fig2_errors_g", "fig3_errors_dq", "fig4_er
 
 #: metadata that keeps the files reproducible (no dates)
 _METADATA = {"png": {"Software": None}, "pdf": {"CreationDate": None, "ModDate": None, "Producer": None}}
-
-
-def check_output_dir(out) -> pathlib.Path:
-    """The output directory, resolved and refused with a one-line message if it cannot be written.
-
-    Checked before any computation starts: the path is a non-empty string or path without NUL
-    bytes, at most 4096 bytes long (``PATH_MAX``) with no name component over 255 bytes
-    (``NAME_MAX``); no component is a dangling symbolic link; it exists as a directory (a
-    symlink to one is followed) or can be created under its nearest existing ancestor, which
-    is a writable directory (tried by creating and removing a probe directory); and no
-    figure's file name in it is taken by a directory.
-
-    Parameters
-    ----------
-    out : str or path
-
-    Returns
-    -------
-    pathlib.Path
-        ``out`` as given (the checks ran on its resolved form).
-
-    Raises
-    ------
-    ValueError
-        Naming ``out`` and the reason.
-    """
-    if not isinstance(out, (str, os.PathLike)):
-        raise ValueError(f"out must be a directory path (str or path), got {type(out).__name__}")
-    try:
-        raw = os.fsencode(out)
-    except (TypeError, UnicodeError) as exc:
-        raise ValueError(f"out must be a directory path, got {out!r} ({exc})") from None
-    if not raw.strip():
-        raise ValueError(f"out must be a directory path, got {out!r}")
-    if b"\0" in raw:
-        raise ValueError("out must be a directory path without NUL bytes")
-    path = pathlib.Path(os.fsdecode(raw))
-    full = os.fsencode(str(path.absolute()))
-    if len(full) > 4096:
-        raise ValueError(f"out must be a path of at most 4096 bytes, got {len(full)} bytes")
-    for part in path.parts:
-        if len(os.fsencode(part)) > 255:
-            raise ValueError(f"out: a name component is {len(os.fsencode(part))} bytes long, at most 255 are "
-                             f"allowed ({part[:20]}...)")
-    # walk down from the root: every existing component must resolve; find the deepest existing one
-    probe = path.absolute()
-    chain = [probe, *probe.parents]
-    existing = None
-    for p in chain:                                   # deepest first
-        if os.path.lexists(p):
-            if not p.exists():
-                raise ValueError(f"out: {str(p)!r} is a symbolic link to {os.readlink(p)!r}, which does not exist")
-            existing = p
-            break
-    if existing == probe and not existing.is_dir():
-        raise ValueError(f"out must be a directory; {str(path)!r} exists and is not one")
-    if existing is None or not existing.is_dir():
-        raise ValueError(f"out: {str(existing)!r} is not a directory")
-    # permissions alone do not tell (root, read-only or virtual file systems): try it, leave nothing
-    try:
-        tmp = tempfile.mkdtemp(prefix=".gravalign-probe-", dir=existing)
-        with open(os.path.join(tmp, "probe"), "wb") as fh:
-            fh.write(b"x")
-        os.remove(os.path.join(tmp, "probe"))
-        os.rmdir(tmp)
-    except OSError as exc:
-        raise ValueError(f"out: cannot write into {str(existing)!r} ({exc.strerror or exc})") from None
-    if existing == probe:
-        for name in FIGURE_NAMES:
-            for ext in ("png", "pdf"):
-                f = probe / f"{name}.{ext}"
-                if os.path.lexists(f) and (f.is_dir() or not f.exists()):
-                    raise ValueError(f"out: {str(f)!r} is in the way (a directory or a dangling link, "
-                                     "not a file that can be replaced)")
-    return path
 
 
 def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper", progress=print,
@@ -135,7 +57,7 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     matplotlib.use("Agg", force=False)
     import matplotlib.pyplot as plt
 
-    outdir = check_output_dir(out)
+    outdir = check_output_dir(out, "out", file_names=[f"{n}.{e}" for n in FIGURE_NAMES for e in ("png", "pdf")])
     hours = check_positive("hours", hours)
     N = check_count("N", N, minimum=2, maximum=100_000)
     if exp is not None and not isinstance(exp, Experiment):
@@ -179,7 +101,8 @@ def write_figures(out, hours: float = 24.0, N: int = 2000, variant: str = "paper
     for name, fig in figs:
         for ext in ("png", "pdf"):
             p = outdir / f"{name}.{ext}"
-            fig.savefig(p, metadata=_METADATA[ext])
+            # whole or absent: an interrupted savefig leaves the previous file, never half of one
+            atomic_write(p, lambda fh, fig=fig, ext=ext: fig.savefig(fh, format=ext, metadata=_METADATA[ext]))
             files.append(str(p))
         plt.close(fig)
         progress(f"wrote {name}.png/.pdf")

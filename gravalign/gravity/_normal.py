@@ -116,7 +116,8 @@ def normal_field(latitude: float = 45.0, height: float = 0.0) -> NormalField:
     """
     latitude = check_range("latitude", latitude, -89.0, 89.0)
     height = check_range("height", height, -1e4, 1e5)
-    import boule
+    from gravalign._optional import optional_import
+    boule = optional_import("boule", "the WGS-84 normal field (gravalign.gravity)")
     E = boule.WGS84
     phi = np.radians(latitude)
     sp, cp = np.sin(phi), np.cos(phi)

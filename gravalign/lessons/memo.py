@@ -28,7 +28,6 @@ import os
 import pathlib
 import pickle
 import sys
-import tempfile
 import time
 from functools import lru_cache
 
@@ -184,17 +183,13 @@ def memo(fn, *args, _exclude=("executor", "progress"), **kwargs):
     value = fn(*args, **kwargs)
     seconds = time.perf_counter() - t0
     _LAST.update(seconds=seconds, loaded=False)
-    tmp = None
     try:
+        from gravalign.output import atomic_write
         path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile("wb", dir=path.parent, prefix=".tmp-", delete=False) as fh:
-            tmp = fh.name
-            pickle.dump((_MAGIC, key, float(seconds), value), fh, protocol=pickle.HIGHEST_PROTOCOL)
-        os.replace(tmp, path)
+        atomic_write(path, lambda fh: pickle.dump((_MAGIC, key, float(seconds), value), fh,
+                                                  protocol=pickle.HIGHEST_PROTOCOL))
     except Exception as exc:                   # not picklable, read-only disk: just do not store
         _debug(f"{path.name}: not stored ({type(exc).__name__}: {str(exc)[:120]})")
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
     return value
 
 

@@ -32,6 +32,7 @@ import scipy.linalg
 
 from gravalign._frames import STATE_NAMES_3D, fixed_base_vectors, skew
 from gravalign._model import continuous_model
+from gravalign._optional import optional_import
 from gravalign._params import Experiment
 from gravalign._variants import VARIANTS
 from gravalign.budget import check_budget, steps_for_hours
@@ -46,7 +47,7 @@ PEER_CASES = {"tilt": ("rpy", (2e-5, 0.0, 0.0)), "accelerometer bias": ("f", (1e
 
 
 def _radii(lat):
-    import inu
+    inu = optional_import("inu", "the inu peer (gravalign.realins)")
     s2 = np.sin(lat) ** 2
     M = inu.A_E * (1 - inu.E2) / (1 - inu.E2 * s2) ** 1.5
     N = inu.A_E / np.sqrt(1 - inu.E2 * s2)
@@ -81,7 +82,7 @@ def matched_experiment(latitude: float = 45.0) -> Experiment:
         The paper's experiment with radius sqrt(M N) (m), inu's Earth rate (rad/s) and GM
         (m^3/s^2) giving inu's Somigliana gravity there.
     """
-    import inu
+    inu = optional_import("inu", "the inu peer (gravalign.realins)")
     latitude = check_range("latitude", latitude, *RANGES["latitude"])
     lat = np.radians(latitude)
     M, N = _radii(lat)
@@ -175,8 +176,8 @@ def inu_comparison(hours: float = 2.0, latitude: float = 45.0, dt: float = 1.0, 
     PeerComparison
         (K, 3) errors per case, K = samples kept.
     """
-    import inu
-    import r3f
+    inu = optional_import("inu", "the inu peer (gravalign.realins)")
+    r3f = optional_import("r3f", "the inu peer (gravalign.realins)")
     from scipy.spatial.transform import Rotation
 
     hours, latitude, dt, every, cases, steps = _peer_checks(hours, latitude, dt, every, cases, 2)
@@ -303,8 +304,8 @@ def inu_simulator_divergence(hours: float = 4.0, latitude: float = 45.0, dt: flo
     -------
     SimulatorDivergence
     """
-    import inu
-    import r3f
+    inu = optional_import("inu", "the inu peer (gravalign.realins)")
+    r3f = optional_import("r3f", "the inu peer (gravalign.realins)")
     from scipy.spatial.transform import Rotation
 
     fields = check_choices("fields", fields, ("central", "normal"))
