@@ -5,7 +5,7 @@ import importlib
 
 #: module -> the extra of ``pyproject.toml`` that installs it
 EXTRAS = {"boule": "gravity", "inu": "peers", "r3f": "peers", "plotly": "book", "ipywidgets": "book",
-          "dask": "scale", "distributed": "scale", "tqdm": "studies", "xarray": "studies", "h5netcdf": "studies"}
+          "dask": "scale", "distributed": "scale"}
 
 
 def optional_import(name: str, what: str):

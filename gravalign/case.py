@@ -336,7 +336,8 @@ class Case:
     def setup(self) -> dict:
         """JSON-ready echo of every field (angles also in arcsec)."""
         s, g = self.exp.sensors, self.exp.gnss
-        return {"variant": self.variant, "rotation": self.rotation.label,
+        return {"variant": self.variant, "rotation": self.rotation.label, "rotation_kind": self.rotation.kind,
+                "rotation_dwell": self.rotation.dwell,
                 "aids": [a.label for a in self.aids],
                 "aid_fields": [{k: getattr(a, k) for k in ("kind", "sigma", "bias", "mount", "markov", "markov_tau")}
                                for a in self.aids],
@@ -349,6 +350,40 @@ class Case:
                 "sensors": {"lam_v": list(s.lam_v), "sig_v": list(s.sig_v), "lam_f": list(s.lam_f),
                             "sig_f": list(s.sig_f)},
                 "sigma_q": list(g.sigma_q)}
+
+    @classmethod
+    def from_setup(cls, setup: dict) -> "Case":
+        """The case whose :meth:`setup` is ``setup`` (a study file's per-point record): every
+        field rebuilt and checked as the constructor checks it.
+
+        Parameters
+        ----------
+        setup : dict
+            As :meth:`setup` returns it (e.g. read back from JSON).
+
+        Returns
+        -------
+        Case
+        """
+        from gravalign._params import Site
+        if not isinstance(setup, dict):
+            raise ValueError(f"setup must be a dict (Case.setup()), got {type(setup).__name__}")
+        try:
+            sn = setup["sensors"]
+            exp = Experiment(site=Site(latitude=setup["latitude"], earth_rate=setup["earth_rate"],
+                                       radius=setup["radius"], gm=setup["gm"]),
+                             sensors=Sensors(lam_v=tuple(sn["lam_v"]), sig_v=tuple(sn["sig_v"]),
+                                             lam_f=tuple(sn["lam_f"]), sig_f=tuple(sn["sig_f"])),
+                             gnss=Gnss(tuple(setup["sigma_q"])), h=setup["h"], dims=setup["dims"])
+            aids = tuple(Aid(**a) for a in setup["aid_fields"])
+            imu = ImuErrors(**setup["imu_errors"])
+            prior = Prior(**setup["prior"])
+            from gravalign.rotation import RotationSchedule
+            rot = RotationSchedule(setup["rotation_kind"], setup["rotation_dwell"])
+            return cls(exp=exp, variant=setup["variant"], rotation=rot, aids=aids,
+                       imu=imu, prior=prior, hours=setup["hours"], form=setup["form"])
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"setup is not a Case.setup() record ({type(exc).__name__}: {exc})") from None
 
     def describe(self) -> str:
         """One line: schedule, aids, IMU errors, prior, horizon."""
