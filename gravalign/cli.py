@@ -194,7 +194,39 @@ def _design(args):
     return solve_attitude_sigma(case=case, target=target, margin=margin, headroom=args.headroom).as_dict()
 
 
-#: the options that describe a filter case, shared by ``filter`` and ``design``
+def _sweep(args):
+    from gravalign.studies import estimate, parse_grid, sweep
+    from gravalign.validation import check_count
+    grid = parse_grid(args.grid or [])
+    case = case_from_args(args, hours=args.hours)
+    kw = {}
+    if args.study == "design":
+        kw = {"target": args.target, "margin": _margin(args.margin)}
+    elif args.study == "conditioning":
+        kw = {"N": args.N, "dps": args.dps}
+    est = estimate(args.study, grid, case, **kw)
+    executor = args.scheduler
+    if executor not in ("serial", "processes") and "://" not in str(executor):
+        raise ValueError(f"--scheduler must be serial, processes or a Dask address tcp://HOST:PORT, got {executor!r:.60}")
+    if args.workers is not None:
+        n = check_count("workers", args.workers, minimum=1, maximum=1024)
+        if executor == "processes":
+            import os
+            os.environ["GRAVALIGN_WORKERS"] = str(n)
+    _announce(f"sweep of {grid.size} points", est)
+    print(f"sweep: {grid.size} points, estimated {est:.3g} s serially on this machine", file=sys.stderr, flush=True)
+    ds = sweep(args.study, grid, base=case, executor=executor, out=args.out, resume=args.resume, force=args.force,
+               progress=True if sys.stderr.isatty() else _progress("sweep point"), **kw)
+    failed = int((ds["error"] != "").sum())
+    out = {"study": args.study, "points": grid.size, "failed": failed, "grid": grid.as_dict(),
+           "out": None if args.out is None else str(args.out), "estimate_seconds": est}
+    if args.json:
+        out["variables"] = {k: {"dims": list(v.dims), "units": v.attrs.get("units", ""),
+                                "values": v.values.tolist()} for k, v in ds.data_vars.items() if k != "case"}
+    return out
+
+
+#: the options that describe a filter case, shared by ``filter``, ``design`` and ``sweep``
 CASE_OPTIONS = [
     ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
     ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
@@ -236,6 +268,23 @@ SUBCOMMANDS = {
         ("--margin", dict(default="0", help="robust design: every stated error sigma x (1 + F) at once; 10%% or 0.1, in [0, 10]")),
         ("--headroom", dict(action="store_true", help="also find, per error source, the factor it alone may grow "
                                                       "at the answer before the target is missed"))]),
+    "sweep": (_sweep, "a study (sigma, design, conditioning) over a grid of named parameters, serially, on all "
+                      "cores or on a Dask cluster, into a NetCDF file", CASE_OPTIONS + [
+        ("--study", dict(default="sigma", help="sigma | design | conditioning")),
+        ("--grid", dict(action="append", default=[], help="NAME=a:b:step or NAME=v1,v2 (repeatable): latitude, h, "
+                                                          "grade, sig_v, sig_f, sigma_q, variant, rotation, aid "
+                                                          "('+' joins aids, 'none'), accel_scale, gyro_scale, arw, "
+                                                          "gnss_sigma, gnss_velocity, prior, hours, form, target, margin")),
+        ("--target", dict(type=float, default=1e-6, help="design: target on sigma(g1..3), m/s^2")),
+        ("--margin", dict(default="0", help="design: margin F, 10%% or 0.1")),
+        ("--N", dict(default="2:2000:100", help="conditioning: cycle counts")),
+        ("--dps", dict(type=int, default=50, help="conditioning: digits")),
+        ("--scheduler", dict(default="serial", help="serial | processes (all cores) | tcp://HOST:PORT (a Dask "
+                                                    "scheduler; pip install 'gravalign[scale]')")),
+        ("--workers", dict(type=int, default=None, help="processes of --scheduler processes (default: min(2, cores))")),
+        ("--out", dict(default=None, help="NetCDF file, written whole as points finish")),
+        ("--resume", dict(action="store_true", help="continue the study in --out")),
+        ("--force", dict(action="store_true", help="run past the time budget"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),
@@ -254,7 +303,7 @@ def build_parser() -> argparse.ArgumentParser:
     for name, (_, help_, options) in SUBCOMMANDS.items():
         sp = sub.add_parser(name, help=help_)
         _common(sp)
-        if name == "design":                       # one default variant for the solver, API and CLI
+        if name in ("design", "sweep"):            # one default variant for the solver, API and CLI
             sp.set_defaults(variant="derived-gradient")
         for opt, kw in options:
             sp.add_argument(opt, **kw)

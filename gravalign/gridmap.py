@@ -10,7 +10,7 @@ import os
 from concurrent.futures import Executor, ProcessPoolExecutor
 from multiprocessing import get_all_start_methods, get_context
 
-__all__ = ["grid_map", "shared_pool", "workers", "one_blas_thread", "start_method"]
+__all__ = ["check_importable", "grid_map", "shared_pool", "workers", "one_blas_thread", "start_method"]
 
 
 def workers() -> int:
@@ -88,6 +88,11 @@ def shared_pool() -> ProcessPoolExecutor:
         :func:`workers` processes with one BLAS thread each; not to be shut down by its users.
     """
     global _POOL
+    if _POOL is not None and getattr(_POOL, "_broken", False):
+        # a worker died (a function it could not import, a crash): the pool is unusable from now
+        # on, so every later user would fail -- replace it
+        _POOL.shutdown(wait=False, cancel_futures=True)
+        _POOL = None
     if _POOL is None:
         ctx = get_context(start_method())
         _POOL = ProcessPoolExecutor(max_workers=workers(), mp_context=ctx, initializer=_worker_init)
@@ -147,4 +152,32 @@ def grid_map(fn, points, executor: Executor | str | None = None) -> list:
         executor = None
     elif executor is None and workers() > 1 and len(jobs) >= 4:
         executor = shared_pool()
+    if executor is not None:
+        check_importable(fn, executor)
     return list(executor.map(_call, jobs)) if executor is not None else [_call(j) for j in jobs]
+
+
+def check_importable(fn, executor=None) -> None:
+    """Refuse, in one line and before anything is mapped, a function that worker processes cannot
+    receive: one that does not pickle (a lambda, a closure), or -- for workers that start a fresh
+    interpreter (spawn, a Dask cluster) -- one defined in ``__main__`` (a notebook or a script),
+    which they cannot import.
+
+    Parameters
+    ----------
+    fn : callable
+    executor : Executor, optional
+        Where it will run (a forked pool can run a ``__main__`` function).
+    """
+    import pickle
+    try:
+        pickle.dumps(fn)
+    except Exception as exc:
+        raise ValueError(f"fn cannot be sent to worker processes ({type(exc).__name__}: {str(exc)[:80]}); "
+                         f"define it at the top level of an importable module") from None
+    ctx = getattr(executor, "_mp_context", None)
+    forked = ctx is not None and ctx.get_start_method() == "fork"
+    if getattr(fn, "__module__", None) == "__main__" and not forked:
+        raise ValueError(f"fn {getattr(fn, '__qualname__', fn)!r} is defined in __main__ (a notebook or a script): "
+                         f"workers that start afresh cannot import it; move it into a module, or pass "
+                         f"executor='serial'")

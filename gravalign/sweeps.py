@@ -1,10 +1,15 @@
 """Parameter sweeps of the Kalman experiment, over any ``concurrent.futures.Executor``.
 
 Each point of a sweep is an independent covariance run, so a sweep is a ``map``: pass a
-``ProcessPoolExecutor`` to use the cores of one machine, or any Executor-compatible client
-(Dask's ``distributed.Client.get_executor()``, Ray's ``ray.util.ActorPool``-backed executors)
-to scale out unchanged.  Without an executor the points run one after the other.  The work
-function is a module-level function of picklable arguments, as process pools require.
+``ProcessPoolExecutor`` to use the cores of one machine, or Dask's
+``distributed.Client.get_executor()`` (a real ``concurrent.futures.Executor``) to scale out
+unchanged.  Ray has no ``concurrent.futures.Executor``: ``ray.util.ActorPool.map`` calls
+``fn(actor, value)`` and ``ray.util.multiprocessing.Pool`` is a ``multiprocessing.Pool``, so
+neither works here as it is; an Executor of your own whose ``submit`` wraps a Ray task in a
+``concurrent.futures.Future`` does.  Without an executor the points run one after the other.
+The work function is a module-level function of picklable arguments, as process pools require.
+For studies over grids of named parameters, with labelled results and failure handling, see
+:mod:`gravalign.studies`.
 """
 from __future__ import annotations
 

@@ -142,3 +142,36 @@ def test_parse_grid_and_budget():
     with pytest.raises(ValueError, match="estimated"):
         sweep("design", {"latitude": list(np.linspace(0, 80, 400)), "hours": [24.0, 48.0, 72.0, 96.0]}, base=Case(),
               progress=False)
+
+
+def _top_level(x):
+    return 2 * x
+
+
+def test_a_broken_pool_is_replaced_and_a_main_function_refused():
+    import concurrent.futures.process as cfp
+
+    from gravalign.gridmap import check_importable, grid_map, shared_pool
+    pool = shared_pool()
+    pool._broken = "broken by the test"                  # as a worker's death leaves it
+    assert shared_pool() is not pool                      # replaced: later users are not poisoned
+    assert grid_map(_top_level, [{"x": i} for i in range(4)]) == [0, 2, 4, 6]
+
+    def local(x):
+        return x
+    with pytest.raises(ValueError, match="cannot be sent to worker processes"):
+        check_importable(local, ProcessPoolExecutor(1))
+    import __main__
+    code = compile("def main_fn(x):\n    return x\n", "<notebook cell>", "exec")
+    ns = vars(__main__)
+    eval(code, ns)                                    # as a notebook cell defines it (test only)
+    spawn = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+    try:
+        with pytest.raises(ValueError, match="defined in __main__"):
+            check_importable(ns["main_fn"], spawn)
+        with pytest.raises(ValueError, match="defined in __main__"):
+            grid_map(ns["main_fn"], [{"x": 1}] * 4, executor=spawn)
+    finally:
+        spawn.shutdown()
+        ns.pop("main_fn", None)
+    assert cfp is not None
