@@ -13,6 +13,7 @@ parts:
       - file: book/kalman
       - file: book/kalman_explorers
       - file: book/real_ins
+      - file: book/studies
       - file: book/report
   - caption: Back matter
     chapters:

@@ -24,7 +24,8 @@ from gravalign.figures._study import (
     schuler_comparison,
     second_order_plot,
     singular_value_vs_latitude,
+    study_map_plot,
 )
 from gravalign.figures._style import PALETTE, style
 
-__all__ = ['FIGURE_NAMES', 'FIGURE_NUMBERS', 'PALETTE', 'caption', 'conditioning_over_plot', 'convergence_plot', 'design_plot', 'error_budget_plot', 'fig1', 'fig_errors', 'fig_sigmas', 'latitude_sweep_plot', 'model_structure', 'nees_nis_plot', 'null_space_map', 'pair_plot', 'peer_plot', 'schuler_comparison', 'second_order_plot', 'sensitivity_plot', 'singular_value_vs_latitude', 'style', 'table_bars', 'tradeoff_plot', 'write_figures']
+__all__ = ['FIGURE_NAMES', 'FIGURE_NUMBERS', 'PALETTE', 'caption', 'conditioning_over_plot', 'convergence_plot', 'design_plot', 'error_budget_plot', 'fig1', 'fig_errors', 'fig_sigmas', 'latitude_sweep_plot', 'model_structure', 'nees_nis_plot', 'null_space_map', 'pair_plot', 'peer_plot', 'schuler_comparison', 'second_order_plot', 'sensitivity_plot', 'singular_value_vs_latitude', 'study_map_plot', 'style', 'table_bars', 'tradeoff_plot', 'write_figures']

@@ -276,3 +276,48 @@ def conditioning_over_plot(curves: dict):
         axes[1].set_title("lg mu(N) vs step (phi = 45 deg); solid 1, dashed 2")
         axes[0].set_ylabel("lg mu(N)")
     return fig
+
+
+def study_map_plot(ds, variable: str = "stated_sigma", x: str = "latitude", unit: str = "arcsec"):
+    """One curve per combination of the other grid parameters: a study variable against ``x``.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        From :func:`gravalign.studies.sweep` (or :func:`gravalign.studies.open_study`).
+    variable : str
+        A data variable of ``ds``.
+    x : str
+        The grid parameter on the horizontal axis.
+    unit : str
+        Display unit: ``"arcsec"`` (for rad), ``"mGal"`` (for m/s^2) or ``""`` (as stored).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        Failed or unreachable points are gaps (NaN), named in the legend's title.
+    """
+    import itertools
+    if not hasattr(ds, "data_vars") or variable not in ds.data_vars:
+        raise ValueError(f"variable must be a data variable of the study ({', '.join(getattr(ds, 'data_vars', []))}), "
+                         f"got {variable!r:.40}")
+    if x not in ds[variable].dims:
+        raise ValueError(f"x must be a grid parameter of {variable} ({', '.join(ds[variable].dims)}), got {x!r:.40}")
+    unit = check_choice("unit", unit, ("arcsec", "mGal", ""))
+    k = {"arcsec": 1 / UNIT_FACTORS["arcsec"], "mGal": 1 / UNIT_FACTORS["mGal"], "": 1.0}[unit]
+    others = [d for d in ds[variable].dims if d != x]
+    combos = list(itertools.product(*(ds[d].values for d in others)))
+    failed = int((ds["error"] != "").sum()) if "error" in ds else 0
+    with style():
+        fig, ax = plt.subplots(figsize=(7.0, 4.0))
+        for i, combo in enumerate(combos):
+            sel = dict(zip(others, combo))
+            y = ds[variable].sel(**sel).values * k
+            lab = ", ".join(f"{v}" for v in combo) or variable
+            ax.plot(ds[x].values, y, "o-", ms=3.5, color=PALETTE[i % len(PALETTE)], label=lab)
+        ax.set_xlabel(f"{x} ({ds[x].attrs.get('units', '')})")
+        ax.set_ylabel(f"{variable} ({unit or ds[variable].attrs.get('units', '')})")
+        ax.legend(fontsize=7, title=("; ".join(others) or None) if not failed else f"{failed} failed points",
+                  title_fontsize=7)
+        ax.set_title(f"{ds.attrs.get('study', '')}: {variable} over {' × '.join(ds[variable].dims)}", fontsize=9)
+    return fig

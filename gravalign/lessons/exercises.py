@@ -212,6 +212,18 @@ def _solve_realins_design(sigmas_arcsec: tuple, rotation: str, variant: str, hou
 
 # ---------------------------------------------------------------------------------------------
 
+def _solve_studies_mount(latitude: float, h: float, hours: float, rotation: str, mount_arcsec: float,
+                         target_mgal: float) -> float:
+    from gravalign.case import Case
+    from gravalign.realins import solve_attitude_sigma
+    from gravalign.units import ARCSEC
+    base = Case(exp=Experiment.paper(h=h, latitude=latitude), hours=hours, rotation=rotation)
+    plain = solve_attitude_sigma(case=base.with_reference(ARCSEC), target=target_mgal * MGAL, attribute=False)
+    mount = solve_attitude_sigma(case=base.replace(aids=(f"attitude:1arcsec:mount={mount_arcsec!r}arcsec",)),
+                                 target=target_mgal * MGAL, attribute=False)
+    return 100.0 * (1.0 - mount.stated_sigma / plain.stated_sigma)
+
+
 def _ex(id, chapter, question, parameters, kind, tolerance, unit, hint, solve, options=()):
     return Exercise(id=id, chapter=chapter, question=question, parameters=dict(parameters), kind=kind,
                     tolerance=tolerance, unit=unit, hint=hint, solve=solve, options=tuple(options))
@@ -303,6 +315,13 @@ _LIST = (
         "Try the candidates from the coarsest: AidConfig('', 'z180x180:30min', ('attitude:3arcsec',)) with "
         "gravalign.realins.g_sigma_hv; the horizontal components are the hard ones.",
         _solve_realins_design, options=(0.3, 1.0, 3.0, 10.0, "none")),
+    _ex("studies-1", "studies",
+        "The percentage of the stated reference sigma (design solver, 0.1 mGal) that a 5-arcsec mount bias "
+        "costs z180:30min at 40 deg latitude, h = 60 s, 12 h.",
+        {"latitude": 40.0, "h": 60.0, "hours": 12.0, "rotation": "z180:30min", "mount_arcsec": 5.0,
+         "target_mgal": 0.1}, "relative", 0.02, "%",
+        "sweep('design', {'aid': [plain, with mount]}, base=Case(...), target=1e-6); compare stated_sigma.",
+        _solve_studies_mount),
 )
 
 #: id -> Exercise, in the book's order
