@@ -165,6 +165,11 @@ def _filter(args):
             **({"note": note} if note else {})}
 
 
+def _practice(args):
+    from gravalign.lessons.practice import write_practice
+    return {"files": write_practice(args.out, args.chapter or None)}
+
+
 def _figures(args):
     from gravalign.figures import write_figures
     files = write_figures(args.out, hours=args.hours, N=args.N, exp=experiment_from_args(args),
@@ -285,6 +290,9 @@ SUBCOMMANDS = {
         ("--out", dict(default=None, help="NetCDF file, written whole as points finish")),
         ("--resume", dict(action="store_true", help="continue the study in --out")),
         ("--force", dict(action="store_true", help="run past the time budget"))]),
+    "practice": (_practice, "write the practice notebooks (exercises to do: no solutions, answer and check cells)", [
+        ("--out", dict(required=True, help="output folder (created; a folder of other files is refused)")),
+        ("--chapter", dict(action="append", default=[], help="only this chapter (repeatable)"))]),
     "figures": (_figures, "write Figs. 1-7 and the extra figures as PNG and PDF", [
         ("--out", dict(required=True, help="output directory")),
         ("--hours", dict(type=float, default=24.0, help="Kalman horizon, hours")),

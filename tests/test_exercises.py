@@ -118,7 +118,8 @@ def test_wrong_type_or_shape_clear_message(exercise_id):
         v = E.check(exercise_id, w, strict=False)
         assert not v.right
         assert v.message.startswith(f"{exercise_id}: ")
-        assert "expected" in v.message or "not one of the options" in v.message or "not a sympy" in v.message, v.message
+        assert ("expected" in v.message or "not one of the options" in v.message or "not an expression" in v.message
+                or (w is None and "no answer yet" in v.message)), v.message
         assert "Traceback" not in v.message
 
 
@@ -132,7 +133,7 @@ def test_numeric_answers_in_other_forms():
     assert "whole number" in E.check("observability-1", 18.5, strict=False).message
     assert not E.check("kalman-1", float("nan"), strict=False).right
     # a unit mix-up (m/s^2 instead of mGal) is named
-    assert "unit" in E.check("kalman-1", want * 1e-5, strict=False).message
+    assert "m/s^2" in E.check("kalman-1", want * 1e-5, strict=False).message
 
 
 def test_unknown_id_lists_the_known_ones():
@@ -216,12 +217,13 @@ def test_lg_mu_inside_certified_enclosure():
 
 @pytest.mark.parametrize("exercise_id", ["kalman-1", "kalman-2", "kalman-3"])
 def test_sigma_g_joseph_form(exercise_id):
-    """The Joseph-form covariance update (another algorithm) gives the same sigma(g)."""
+    """The 50-digit covariance filter (another algorithm at higher precision) gives the same sigma(g)
+    (the Joseph form breaks down in float64 with the better accelerometers)."""
     p = E.EXERCISES[exercise_id].parameters
     exp = ga.Experiment.paper(sig_f=p["sig_f"], sig_v=p["sig_v"])
     dm = ga.discrete_model(exp)
     run = ga.kalman.covariance_run(dm, ga.Prior().covariance(exp, dm.state_names),
-                            int(round(p["hours"] * 3600 / exp.h)), form="joseph")
+                            int(round(p["hours"] * 3600 / exp.h)), form="mp50")
     s = run.sigma[-1, list(dm.state_names).index(f"g{p['component']}")] / 1e-5
     assert s == pytest.approx(E.expected(exercise_id), rel=1e-3)
 
@@ -317,7 +319,8 @@ def _mini_build(tmp_path, instructor):
 
 def test_instructor_switch(tmp_path):
     html, nb = _mini_build(tmp_path, instructor=False)
-    assert "Exercise 1" in html and "answer_of_the_solution" in html and "answer_of_the_solution" in nb
+    # the page keeps its collapsed solution; its notebook is the practice one: no solution in it
+    assert "Exercise 1" in html and "answer_of_the_solution" in html and "answer_of_the_solution" not in nb
     assert 'class="solution dropdown' in html
     assert "Fig. 1" not in html                      # only exercises are numbered
     html, nb = _mini_build(tmp_path, instructor=True)   # same output directory: the switch rewrites
@@ -334,3 +337,38 @@ def test_instructor_env_value_checked(monkeypatch):
         instructor.instructor_mode()
     monkeypatch.setenv("GRAVALIGN_INSTRUCTOR", "1")
     assert instructor.instructor_mode()
+
+
+MISTAKES = [(eid, m.name) for eid, ex in E.EXERCISES.items() for m in ex.mistakes]
+
+
+@pytest.mark.parametrize("exercise_id,name", MISTAKES)
+def test_every_recorded_mistake_is_caught_with_its_hint(exercise_id, name):
+    """Each mistake students make (wrong component, steps for hours, variance for sigma, a unit slip,
+    the wrong grade) gives a value outside the tolerance, and check() names it."""
+    ex = E.EXERCISES[exercise_id]
+    m = next(m for m in ex.mistakes if m.name == name)
+    value = E.mistake_value(exercise_id, name)
+    want = float(E.expected(exercise_id))
+    assert abs(value - want) > 2 * ex.tolerance * abs(want), f"{name} lands within the tolerance: {value} vs {want}"
+    v = E.check(exercise_id, value, strict=False)
+    assert not v.right and m.hint in v.message, v.message
+
+
+def test_unit_hint_only_for_a_unit_ratio():
+    want = E.expected("kalman-1")
+    for wrong in (want * 1.3, want * 7.0, want / 3.0):         # no unit explains these ratios
+        msg = E.check("kalman-1", wrong, strict=False).message
+        assert "the question asks mGal" not in msg and "1e5 times" not in msg, msg
+    assert "the question asks mGal" in E.check("kalman-1", want * 1e-5, strict=False).message
+
+
+def test_lg_mu_given_as_mu_is_named_readably():
+    want = E.expected("conditioning-1")
+    msg = E.check("conditioning-1", 10 ** want, strict=False).message
+    assert "mu itself" in msg and "e+" in msg and len(msg) < 200
+
+
+def test_no_answer_yet():
+    v = E.check("kalman-1", None, strict=False)
+    assert not v.right and "no answer yet" in v.message

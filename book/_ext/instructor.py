@@ -44,11 +44,8 @@ def instructor_mode() -> bool:
 
 
 def strip_solution_cells(nb) -> int:
-    """Remove the cells of gated solutions from a notebook (in place).
-
-    A solution starts at the Markdown cell that opens ``{solution-start}`` and ends with the
-    one that holds ``{solution-end}`` (the chapters keep these fences in cells of their own,
-    split by ``+++``); every cell from the first to the second is removed.
+    """Remove the cells of gated solutions from a notebook (in place):
+    :func:`gravalign.lessons.practice.strip_solutions`, the one home of the rule.
 
     Parameters
     ----------
@@ -60,22 +57,8 @@ def strip_solution_cells(nb) -> int:
     int
         Number of cells removed.
     """
-    keep, inside, removed = [], False, 0
-    for cell in nb.cells:
-        src = cell.get("source", "")
-        if cell.get("cell_type") == "markdown" and "{solution-start}" in src:
-            inside = True
-        if inside:
-            removed += 1
-            if cell.get("cell_type") == "markdown" and "{solution-end}" in src:
-                inside = False
-            continue
-        if cell.get("cell_type") == "markdown" and "{solution}" in src:
-            removed += 1
-            continue
-        keep.append(cell)
-    nb.cells = keep
-    return removed
+    from gravalign.lessons.practice import strip_solutions
+    return strip_solutions(nb)
 
 
 #: what a rebuild needs from a finished build to write pages without executing anything: the

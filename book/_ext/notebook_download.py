@@ -1,11 +1,13 @@
-"""Sphinx extension: every chapter downloadable as a Jupyter notebook (``.ipynb``).
+"""Sphinx extension: every chapter downloadable as a Jupyter notebook (``.ipynb``) to work in.
 
 The chapters are MyST-markdown notebooks (jupytext).  For each page built from such a file,
 jupytext converts the source into ``_sources/<page>.ipynb`` of the HTML build (no outputs: a
 notebook to run), and the page's context gets ``ipynb_source``, which sphinx-book-theme's
-download button lists as ".ipynb" next to the ".md" source.  Offline and deterministic: the
-notebook is written from the source alone, its cells numbered ``cell-0``, ``cell-1``, ... (not
-nbformat's random ids).
+download button lists as ".ipynb" next to the ".md" source.  The notebook is the chapter's
+*practice* notebook (:func:`gravalign.lessons.practice.practice_notebook`): the solutions left
+out, an answer cell and a check cell after each exercise, so Run All shows questions, not
+answers (the page itself keeps its collapsed solutions; the instructor build has none at all).
+Offline and deterministic: written from the source alone, its cells numbered ``cell-0``, ...
 """
 from __future__ import annotations
 
@@ -26,12 +28,8 @@ def _page_context(app, pagename, templatename, context, doctree):
     if not _is_text_notebook(src):
         return
     import jupytext
-    nb = jupytext.read(src)
-    if getattr(app.config, "gravalign_instructor", False):     # the instructor build: no solutions
-        from instructor import strip_solution_cells
-        strip_solution_cells(nb)
-    for i, cell in enumerate(nb.cells):       # nbformat draws random cell ids: number them instead
-        cell["id"] = f"cell-{i}"
+    from gravalign.lessons.practice import practice_notebook
+    nb = practice_notebook(jupytext.read(src), pathlib.Path(src).stem)
     out = pathlib.Path(app.outdir) / "_sources" / f"{pagename}.ipynb"
     out.parent.mkdir(parents=True, exist_ok=True)
     text = jupytext.writes(nb, fmt="ipynb")

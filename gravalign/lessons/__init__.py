@@ -4,14 +4,15 @@ or a frozen dataclass, so that a chapter cell is one call and the numbers have o
 
 Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``observability``,
 ``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`),
-``answers`` (an answer string parsed from a whitelisted syntax tree, never evaluated).
+``answers`` (an answer string parsed from a whitelisted syntax tree, never evaluated), ``practice``
+(the notebook a student works in: exercises without solutions, answer and check cells).
 """
 import importlib as _importlib
 
 from gravalign.lessons.exercises import check as _check
 
 _MODULES = ("table", "show", "toc", "derivation", "observability", "conditioning", "kalman", "real_ins", "report",
-            "exercises", "answers", "memo")
+            "exercises", "answers", "practice", "memo")
 
 
 def check(exercise_id, answer, strict=None):
@@ -34,10 +35,27 @@ def check(exercise_id, answer, strict=None):
     return _check(exercise_id, answer, strict=strict)
 
 
+def solution(exercise_id):
+    """The book's solution of an exercise, shown when you ask for it; nothing of it is run
+    (:func:`gravalign.lessons.practice.solution`).
+
+    Parameters
+    ----------
+    exercise_id : str
+        E.g. ``"kalman-3"``.
+
+    Returns
+    -------
+    IPython.display.Markdown
+    """
+    from gravalign.lessons.practice import solution as _solution
+    return _solution(exercise_id)
+
+
 def __getattr__(name: str):
     if name in _MODULES:
         return _importlib.import_module(f".{name}", __name__)
     raise AttributeError(f"module 'gravalign.lessons' has no attribute {name!r}")
 
 
-__all__ = list(_MODULES) + ["check"]
+__all__ = list(_MODULES) + ["check", "solution"]

@@ -68,6 +68,40 @@ class ExerciseError(AssertionError):
 
 
 @dataclass(frozen=True)
+class Mistake:
+    """A mistake students make on an exercise, and the value it gives.
+
+    Attributes
+    ----------
+    name : str
+        What was done (``"g1 instead of g3"``).
+    hint : str
+        What the verdict says when an answer matches it.
+    changes : dict
+        Parameters of the exercise's ``solve`` that the mistake changes (its value is ``solve``
+        with them), or empty with ``factor``.
+    factor : float or None
+        Or: the mistaken value is the right one times this (a unit slip).
+    square : bool
+        Or: the mistaken value is the right one squared (variance for sigma).
+    """
+
+    name: str
+    hint: str
+    changes: dict = field(default_factory=dict)
+    factor: float | None = None
+    square: bool = False
+
+
+#: unit slips a "relative" exercise records by its unit: (factor, what the number then is)
+UNIT_SLIPS = {"mGal": ((1e-5, "in m/s^2: the question asks mGal (1 mGal = 1e-5 m/s^2)"),
+                       (1e5, "1e5 times too large: mGal is 1e-5 m/s^2, not 1e5")),
+              "%": ((0.01, "a fraction: the question asks per cent"),),
+              "arcsec": ((1 / 206264.80624709636, "in rad: the question asks arcsec"),),
+              "s^2": ()}
+
+
+@dataclass(frozen=True)
 class Exercise:
     """One exercise of the book.
 
@@ -93,6 +127,9 @@ class Exercise:
         ``solve(**parameters)`` -> the answer, computed by the library.
     options : tuple
         The allowed answers of a ``"choice"`` exercise.
+    mistakes : tuple of Mistake
+        The mistakes students make, recognised with their own hint (the unit slips of
+        :data:`UNIT_SLIPS` are added to every ``"relative"`` exercise).
     """
 
     id: str
@@ -105,6 +142,7 @@ class Exercise:
     hint: str
     solve: Callable[..., Any] = field(repr=False)
     options: tuple = ()
+    mistakes: tuple = ()
 
     def __post_init__(self) -> None:
         if self.kind not in KINDS:
@@ -224,9 +262,27 @@ def _solve_studies_mount(latitude: float, h: float, hours: float, rotation: str,
     return 100.0 * (1.0 - mount.stated_sigma / plain.stated_sigma)
 
 
-def _ex(id, chapter, question, parameters, kind, tolerance, unit, hint, solve, options=()):
+def _ex(id, chapter, question, parameters, kind, tolerance, unit, hint, solve, options=(), mistakes=()):
+    if kind == "relative":
+        mistakes = tuple(mistakes) + tuple(Mistake(f"unit: x{f:g}", what, factor=f) for f, what in UNIT_SLIPS.get(unit, ()))
     return Exercise(id=id, chapter=chapter, question=question, parameters=dict(parameters), kind=kind,
-                    tolerance=tolerance, unit=unit, hint=hint, solve=solve, options=tuple(options))
+                    tolerance=tolerance, unit=unit, hint=hint, solve=solve, options=tuple(options),
+                    mistakes=tuple(mistakes))
+
+
+def _component_mistakes(asked: int) -> tuple:
+    return tuple(Mistake(f"g{c} instead of g{asked}", f"this is sigma(g{c}); the question asks for g{asked}",
+                         {"component": c}) for c in (1, 2, 3) if c != asked)
+
+
+def _steps_for_hours(hours: float, h: float = 20.0) -> Mistake:
+    return Mistake(f"{hours:g} steps instead of {hours:g} h",
+                   f"this is after {hours:g} step(s) of h = {h:g} s, not after {hours:g} h (steps = hours * 3600 / h)",
+                   {"hours": hours * h / 3600.0})
+
+
+_VARIANCE = Mistake("variance instead of sigma", "this is sigma squared (a variance): take the square root",
+                    square=True)
 
 
 _LIST = (
@@ -281,22 +337,31 @@ _LIST = (
         "The column-normalised curve is .normalised of condition_curve's result; it is far smaller than "
         "curve 1 because the states' units differ by many orders of magnitude.",
         _solve_lg_mu),
-    _ex("kalman-1", "kalman", "sigma(g3) after 1 h of the square-root filter, paper experiment, in mGal.",
-        {"component": 3, "hours": 1.0, "sig_f": 1e-6, "sig_v": 5e-9}, "relative", 0.02, "mGal",
+    _ex("kalman-1", "kalman", "sigma(g3) after 1 h of the square-root filter, paper experiment but accelerometers "
+        "ten times better (sigma^f = 1e-7 m/s^2), in mGal.",
+        {"component": 3, "hours": 1.0, "sig_f": 1e-7, "sig_v": 5e-9}, "relative", 0.005, "mGal",
         "gravalign.lessons.kalman.g_sigma(exp, steps=...) gives sigma(g1, g2, g3) in m/s^2 after K steps of "
         "h = 20 s; 1 mGal = 1e-5 m/s^2 (gravalign.units.MGAL).",
-        _solve_g_sigma_mgal),
+        _solve_g_sigma_mgal, mistakes=_component_mistakes(3)[:1] + (_steps_for_hours(1.0), _VARIANCE)),
     _ex("kalman-2", "kalman",
-        "sigma(g1) after 6 h with accelerometers ten times worse (sigma^f = 1e-5 m/s^2), in mGal.",
-        {"component": 1, "hours": 6.0, "sig_f": 1e-5, "sig_v": 5e-9}, "relative", 0.02, "mGal",
+        "sigma(g3) after 2 h with accelerometers ten times better than the paper's (sigma^f = 1e-7 m/s^2), "
+        "the paper's gyros, in mGal.",
+        {"component": 3, "hours": 2.0, "sig_f": 1e-7, "sig_v": 5e-9}, "relative", 0.005, "mGal",
         "g and f enter dp in the same place; the filter tells them apart only by f's correlation time "
         "1/lambda^f = 1e6 s. Experiment.paper(sig_f=...) sets the accelerometer grade.",
-        _solve_g_sigma_mgal),
+        _solve_g_sigma_mgal, mistakes=_component_mistakes(3)[:1] + (
+            _steps_for_hours(2.0), _VARIANCE,
+            Mistake("the paper's accelerometers", "this is with the paper's sigma^f = 1e-6: the question makes "
+                                                  "them ten times better, 1e-7", {"sig_f": 1e-6}))),
     _ex("kalman-3", "kalman",
-        "sigma(g1) after 6 h with gyros ten times worse (sigma^v = 5e-8 rad/s), in mGal.",
-        {"component": 1, "hours": 6.0, "sig_f": 1e-6, "sig_v": 5e-8}, "relative", 0.02, "mGal",
-        "Experiment.paper(sig_v=...) sets the gyro grade; compare with kalman-2: which sensor limits g?",
-        _solve_g_sigma_mgal),
+        "sigma(g3) after 2 h with the same good accelerometers (sigma^f = 1e-7 m/s^2) and gyros ten times "
+        "worse than the paper's (sigma^v = 5e-8 rad/s), in mGal.",
+        {"component": 3, "hours": 2.0, "sig_f": 1e-7, "sig_v": 5e-8}, "relative", 0.005, "mGal",
+        "Experiment.paper(sig_f=..., sig_v=...) sets both grades; compare with kalman-2: which sensor limits g3 now?",
+        _solve_g_sigma_mgal, mistakes=_component_mistakes(3)[:1] + (
+            _steps_for_hours(2.0), _VARIANCE,
+            Mistake("the paper's gyros", "this is with the paper's gyros: the question makes them ten times "
+                                         "worse, sigma^v = 5e-8 rad/s", {"sig_v": 5e-9}))),
     _ex("real_ins-1", "real_ins",
         "sigma(g_horizontal) = max(sigma(g1), sigma(g2)) after 24 h, realisable model G0(q^) "
         "(derived-gradient), flip schedule z180x180:30min and an unbiased 3-arcsec attitude reference, "
@@ -428,7 +493,8 @@ def _scalar(answer):
 def _judge(ex: Exercise, answer) -> Verdict:
     want = expected(ex.id)
     unit = _fmt_unit(ex)
-    wrong = f"not right: {{}}. Hint: {ex.hint}"
+    def wrong(why):
+        return f"not right: {why}. Hint: {ex.hint}"
     if ex.kind == "symbolic":
         import sympy as sp
         if isinstance(answer, (bool, np.bool_)) or not isinstance(answer, (sp.Basic, numbers.Number, str)):
@@ -450,7 +516,7 @@ def _judge(ex: Exercise, answer) -> Verdict:
         why = f"symbols {extra} do not occur in the answer" if extra else "the expressions differ"
         if not extra and same_value(a, -want, want.free_symbols):
             why = "the sign is wrong"
-        return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(why))
+        return Verdict(ex.id, False, f"{ex.id}: " + wrong(why))
     if ex.kind == "choice":
         if isinstance(answer, (bool, np.bool_)):
             return Verdict(ex.id, False, f"{ex.id}: expected one of {list(ex.options)}, got a bool")
@@ -475,7 +541,7 @@ def _judge(ex: Exercise, answer) -> Verdict:
             return Verdict(ex.id, False, f"{ex.id}: {answer!r} is not one of the options {list(ex.options)}")
         if norm == want:
             return Verdict(ex.id, True, f"{ex.id}: right ({norm}{unit if not isinstance(norm, str) else ''}).")
-        return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(f"{norm!r} is not the answer"))
+        return Verdict(ex.id, False, f"{ex.id}: " + wrong(f"{norm!r} is not the answer"))
     value, problem = _scalar(answer)
     if problem:
         return Verdict(ex.id, False, f"{ex.id}: expected {problem}" + (f" (in{unit})" if unit else ""))
@@ -487,7 +553,7 @@ def _judge(ex: Exercise, answer) -> Verdict:
         off = int(round(value)) - int(want)
         if off == 0:
             return Verdict(ex.id, True, f"{ex.id}: right ({int(want)}).", 0.0)
-        return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(f"off by {off:+d}"), float(off))
+        return Verdict(ex.id, False, f"{ex.id}: " + wrong(f"off by {off:+d}"), float(off))
     if ex.kind == "relative":
         if want == 0:
             off = value
@@ -498,16 +564,63 @@ def _judge(ex: Exercise, answer) -> Verdict:
         if ok:
             return Verdict(ex.id, True, f"{ex.id}: right ({value:.4g}{unit}, within "
                                         f"{100 * ex.tolerance:g} %).", off)
-        big = " (a unit mix-up? check the unit)" if abs(off) > 0.9 and value != 0 and \
-            abs(math.log10(abs(value) / abs(float(want)))) > 0.9 else ""
-        return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(
-            f"{value:.4g}{unit} is {100 * off:+.3g} % off (tolerance {100 * ex.tolerance:g} %){big}"), off)
+        m = _matching_mistake(ex, value, float(want))
+        if m is not None:
+            return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g}{unit} -- {m.hint}.", off)
+        return Verdict(ex.id, False, f"{ex.id}: " + wrong(
+            f"{value:.4g}{unit} is {100 * off:+.3g} % off (tolerance {100 * ex.tolerance:g} %)"), off)
     # digits
     off = value - float(want)
     if abs(off) <= ex.tolerance:
         return Verdict(ex.id, True, f"{ex.id}: right ({value:.3f}, within {ex.tolerance:g} digits).", off)
-    return Verdict(ex.id, False, f"{ex.id}: " + wrong.format(
-        f"{value:.3f} is {off:+.3f} digits off (tolerance {ex.tolerance:g} digits)"), off)
+    if value > 0 and abs(math.log10(value) - float(want)) <= ex.tolerance:
+        return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g} is mu itself -- the question asks "
+                                     f"lg mu = log10(mu).", off)
+    m = _matching_mistake(ex, value, float(want))
+    if m is not None:
+        return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g} -- {m.hint}.", off)
+    return Verdict(ex.id, False, f"{ex.id}: " + wrong(
+        f"{value:.4g} is {off:+.4g} digits off (tolerance {ex.tolerance:g} digits)"), off)
+
+
+def mistake_value(exercise_id: str, name: str) -> float:
+    """The value a recorded mistake gives (the exercise's own ``solve`` with the mistake's
+    parameters, or the right value with the unit slip or squared); cached per process.
+
+    Parameters
+    ----------
+    exercise_id : str
+    name : str
+        A :attr:`Mistake.name` of that exercise.
+
+    Returns
+    -------
+    float
+    """
+    ex = EXERCISES[exercise_id]
+    m = next((m for m in ex.mistakes if m.name == name), None)
+    if m is None:
+        raise ValueError(f"name must be one of {[m.name for m in ex.mistakes]}, got {name!r}")
+    key = (exercise_id, name)
+    if key not in _CACHE:
+        want = float(expected(exercise_id))
+        if m.factor is not None:
+            _CACHE[key] = want * m.factor
+        elif m.square:
+            _CACHE[key] = want ** 2
+        else:
+            _CACHE[key] = float(ex.solve(**{**ex.parameters, **m.changes}))
+    return _CACHE[key]
+
+
+def _matching_mistake(ex: Exercise, value: float, want: float):
+    """The recorded mistake whose value the answer matches (within the exercise's tolerance)."""
+    for m in ex.mistakes:
+        mv = mistake_value(ex.id, m.name)
+        close = abs(value - mv) <= ex.tolerance * abs(mv) if ex.kind == "relative" else abs(value - mv) <= ex.tolerance
+        if close:
+            return m
+    return None
 
 
 def check(exercise_id: str, answer, strict: bool | None = None) -> Verdict:
@@ -538,6 +651,10 @@ def check(exercise_id: str, answer, strict: bool | None = None) -> Verdict:
         strict = os.environ.get("GRAVALIGN_STATIC_BOOK") == "1"
     if not isinstance(exercise_id, str) or exercise_id not in EXERCISES:
         v = Verdict(str(exercise_id), False, _unknown(exercise_id))
+    elif answer is None:                       # the practice notebook's empty answer cell
+        ex = EXERCISES[exercise_id]
+        return Verdict(ex.id, False, f"{ex.id}: no answer yet -- set `answer` (in{_fmt_unit(ex) or ' the unit asked'}) "
+                                     f"and run this cell again")
     else:
         v = _judge(EXERCISES[exercise_id], answer)
     if strict and not v.right:

@@ -1,0 +1,200 @@
+"""The notebook a student works in: each chapter with its exercises to do, not answers to read.
+
+:func:`practice_notebook` turns a chapter (a MyST notebook, read by jupytext) into its practice
+notebook: every solution (from ``{solution-start}`` to ``{solution-end}``) is removed, and after
+each exercise come, for every answer it asks for, an empty answer cell and a check cell
+(``check("kalman-1", answer)``: "no answer yet" until the student fills ``answer``), and a line
+saying how to see the book's solution when wanted (:func:`solution`, which prints it and runs
+nothing).  Run All then prints no answer and no verdict.  The book's ``.ipynb`` downloads are these
+notebooks; ``python -m gravalign practice --out DIR`` writes them all (:func:`write_practice`).
+"""
+from __future__ import annotations
+
+import pathlib
+import re
+
+__all__ = ["SOLUTION_END", "SOLUTION_START", "exercise_ids_in", "practice_notebook", "solution",
+           "strip_solutions", "write_practice"]
+
+SOLUTION_START = "{solution-start}"      #: the Markdown fence that opens a gated solution
+SOLUTION_END = "{solution-end}"          #: and the one that closes it
+_CHECK = re.compile(r'check\("([a-z_]+-[0-9]+)"')
+
+
+def strip_solutions(nb) -> int:
+    """Remove the cells of gated solutions from a notebook (in place).
+
+    A solution starts at the Markdown cell that opens ``{solution-start}`` and ends with the one
+    that holds ``{solution-end}`` (the chapters keep these fences in cells of their own, split by
+    ``+++``); every cell from the first to the second is removed, and so is a ``{solution}``
+    directive cell.
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A notebook read by jupytext.
+
+    Returns
+    -------
+    int
+        Number of cells removed.
+    """
+    keep, inside, removed = [], False, 0
+    for cell in nb.cells:
+        src = cell.get("source", "")
+        if cell.get("cell_type") == "markdown" and SOLUTION_START in src:
+            inside = True
+        if inside:
+            removed += 1
+            if cell.get("cell_type") == "markdown" and SOLUTION_END in src:
+                inside = False
+            continue
+        if cell.get("cell_type") == "markdown" and "{solution}" in src:
+            removed += 1
+            continue
+        keep.append(cell)
+    nb.cells = keep
+    return removed
+
+
+def exercise_ids_in(text: str) -> list:
+    """The exercise ids an exercise's text asks the student to check, in order (``check("id"``)."""
+    out = []
+    for m in _CHECK.finditer(text):
+        if m.group(1) not in out:
+            out.append(m.group(1))
+    return out
+
+
+def practice_notebook(nb, chapter: str = ""):
+    """The practice version of a chapter notebook (in place; returned).
+
+    Parameters
+    ----------
+    nb : nbformat.NotebookNode
+        A chapter read by jupytext.
+    chapter : str
+        Its name (for the solution hint).
+
+    Returns
+    -------
+    nbformat.NotebookNode
+        Solutions removed; after each exercise an answer cell and a check cell per answer.
+    """
+    import nbformat
+
+    from gravalign.lessons.exercises import EXERCISES
+    strip_solutions(nb)
+    cells = []
+    for cell in nb.cells:
+        cells.append(cell)
+        src = cell.get("source", "")
+        if cell.get("cell_type") != "markdown" or "{exercise}" not in src:
+            continue
+        for ex_id in exercise_ids_in(src):
+            ex = EXERCISES.get(ex_id)
+            unit = f", in {ex.unit}" if ex is not None and ex.unit else ""
+            cells.append(nbformat.v4.new_markdown_cell(
+                f"**Your answer to `{ex_id}`**{unit}: replace `None` below, then run the check. "
+                f"(The book's solution, when you want it: `solution(\"{ex_id}\")` prints it and runs nothing.)"))
+            cells.append(nbformat.v4.new_code_cell(f"answer = None   # your answer to {ex_id}{unit}"))
+            cells.append(nbformat.v4.new_code_cell(
+                f"from gravalign.lessons import check, solution\ncheck(\"{ex_id}\", answer)"))
+    nb.cells = cells
+    for i, cell in enumerate(nb.cells):            # deterministic ids (nbformat draws random ones)
+        cell["id"] = f"cell-{i}"
+    return nb
+
+
+def _chapter_path(chapter: str) -> pathlib.Path | None:
+    root = pathlib.Path(__file__).resolve().parents[2]
+    p = root / "book" / f"{chapter}.md"
+    return p if p.is_file() else None
+
+
+def solution(exercise_id: str):
+    """The book's solution of an exercise, as Markdown (its prose and code, from the chapter's
+    source); nothing of it is run.
+
+    Parameters
+    ----------
+    exercise_id : str
+        E.g. ``"kalman-3"``.
+
+    Returns
+    -------
+    IPython.display.Markdown or str
+        A notebook shows it; elsewhere, the text.
+    """
+    from gravalign.lessons.exercises import EXERCISES
+    if not isinstance(exercise_id, str) or exercise_id not in EXERCISES:
+        raise ValueError(f"exercise_id must be one of {', '.join(EXERCISES)}, got {exercise_id!r:.40}")
+    ex = EXERCISES[exercise_id]
+    path = _chapter_path(ex.chapter)
+    if path is None:
+        return (f"{exercise_id}: the solution is in the built book's chapter {ex.chapter!r} (its collapsed "
+                f"'Solution' below the exercise); this installation has no book sources")
+    import jupytext
+    nb = jupytext.read(path)
+    inside, parts = False, []
+    for cell in nb.cells:
+        src = cell.get("source", "")
+        if cell.get("cell_type") == "markdown" and SOLUTION_START in src:
+            inside = True
+            body = []
+            continue
+        if inside:
+            if cell.get("cell_type") == "markdown" and SOLUTION_END in src:
+                inside = False
+                text = "\n\n".join(body)
+                if f'check("{exercise_id}"' in text:
+                    parts.append(text)
+                continue
+            body.append(f"```python\n{src}\n```" if cell.get("cell_type") == "code" else src)
+    text = f"**Solution of `{exercise_id}`** (from the book; run it yourself if you like):\n\n" + \
+        ("\n\n".join(parts) or "(not found in the chapter)")
+    try:
+        from IPython.display import Markdown
+        return Markdown(text)
+    except ImportError:
+        return text
+
+
+def write_practice(out, chapters=None) -> list:
+    """Write the practice notebook of every chapter (or of ``chapters``) into ``out``.
+
+    ``out`` is claimed (:func:`gravalign.output.claim_dir`): created, or taken if empty or written
+    by this function before; each notebook is written whole.
+
+    Parameters
+    ----------
+    out : path
+        Folder.
+    chapters : sequence of str, optional
+        Chapter names (default: every chapter with exercises).
+
+    Returns
+    -------
+    list of str
+        The files written.
+    """
+    import jupytext
+
+    from gravalign.lessons.exercises import EXERCISES
+    from gravalign.output import atomic_write_text, check_output_dir, claim_dir
+    known = sorted({e.chapter for e in EXERCISES.values()})
+    chapters = known if chapters is None else list(chapters)
+    bad = [c for c in chapters if c not in known]
+    if bad:
+        raise ValueError(f"chapters must be among {', '.join(known)}, got {bad}")
+    missing = [c for c in chapters if _chapter_path(c) is None]
+    if missing:
+        raise ValueError(f"the book's sources (book/*.md) are not beside this installation: {missing}; run it "
+                         f"from a clone of the repository")
+    check_output_dir(out, "out", file_names=[f"{c}.ipynb" for c in chapters])
+    folder = claim_dir(out, "out")
+    files = []
+    for c in chapters:
+        nb = practice_notebook(jupytext.read(_chapter_path(c)), c)
+        files.append(str(atomic_write_text(folder / f"{c}.ipynb", jupytext.writes(nb, fmt="ipynb"))))
+    return files
