@@ -188,9 +188,11 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
     Returns
     -------
     ConditioningResult
-        lg mu (dimensionless), every value finite: where the condition would exceed 10^dps the
-        run is repeated once with the digits the curve extrapolates to (``dps`` of the result
-        says which), or refused naming them.
+        lg mu (dimensionless); ``inf`` only at N = 2 (the square operator, singular to beyond 60
+        digits).  Where the condition would exceed 10^dps at a larger N (too few digits asked
+        for, or digits running out over long spans) the run is repeated once with the digits the
+        curve extrapolates to (``dps`` of the result says which), or refused naming them: never
+        a silent ``inf`` (a ``null`` in JSON).
 
     Raises
     ------
@@ -232,7 +234,9 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
             extra += need
             if progress:
                 progress(0, len(Ns))
-    bad = [n for n, a, b in zip(Ns, orig, norm) if not (math.isfinite(a) and math.isfinite(b))]
+    # inf at N = 2 is the square operator's near-singularity (the g / f directions, separated by
+    # lambda^f h only: beyond 10^60); inf at any larger N is digits running out, never left silent
+    bad = [n for n, a, b in zip(Ns, orig, norm) if n > 2 and not (math.isfinite(a) and math.isfinite(b))]
     if bad and not _raised:
         # lg mu beyond the digits asked for: never a silent inf (a null in JSON); raise the digits
         # to what the finite part of the curve extrapolates to, once, or refuse naming them
