@@ -48,7 +48,6 @@ from gravalign._params import Experiment, check_experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision, working_digits
 from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, estimate_cost, estimate_pass
 from gravalign.conditioning._arb import N_MAX, PrecisionLost, _curve_at, _normalise
-from gravalign.validation import DPS_MAX as RANGES_DPS_MAX
 from gravalign.validation import RANGES, check_count, check_digits, check_flag, check_range
 
 
@@ -162,7 +161,7 @@ def _as_N_list(N) -> list[int]:
 
 
 def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: int = 50,
-                    progress=None, _raised: bool = False) -> ConditioningResult:
+                    progress=None) -> ConditioningResult:
     """lg mu(N) of the operator of eq. (7) for every N asked (Fig. 1).
 
     The Gram update runs in Arb ball arithmetic at ``2 dps + 20`` digits; the ball radii
@@ -188,11 +187,10 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
     Returns
     -------
     ConditioningResult
-        lg mu (dimensionless); ``inf`` only at N = 2 (the square operator, singular to beyond 60
-        digits).  Where the condition would exceed 10^dps at a larger N (too few digits asked
-        for, or digits running out over long spans) the run is repeated once with the digits the
-        curve extrapolates to (``dps`` of the result says which), or refused naming them: never
-        a silent ``inf`` (a ``null`` in JSON).
+        lg mu (dimensionless); ``inf`` where the condition exceeds 10^dps: the operator is
+        singular to the digits asked for (at the pole it is singular outright; at N = 2 its
+        g / f directions are separated by lambda^f h only), which ``dps`` decides -- ask for
+        more digits to resolve a larger lg mu.
 
     Raises
     ------
@@ -234,31 +232,6 @@ def condition_curve(exp: Experiment, N=range(2, 2001), h: float = 100.0, dps: in
             extra += need
             if progress:
                 progress(0, len(Ns))
-    # inf at N = 2 is the square operator's near-singularity (the g / f directions, separated by
-    # lambda^f h only: beyond 10^60); inf at any larger N is digits running out, never left silent
-    bad = [n for n, a, b in zip(Ns, orig, norm) if n > 2 and not (math.isfinite(a) and math.isfinite(b))]
-    if bad and not _raised:
-        # lg mu beyond the digits asked for: never a silent inf (a null in JSON); raise the digits
-        # to what the finite part of the curve extrapolates to, once, or refuse naming them
-        fin = [(n, a) for n, a in zip(Ns, orig) if math.isfinite(a)]
-        if len(fin) >= 2:
-            (n0, a0), (n1, a1) = fin[-2], fin[-1]
-            slope = max((a1 - a0) / max(n1 - n0, 1), 0.0)
-            need = int(math.ceil(a1 + slope * (Ns[-1] - n1))) + 10
-        else:
-            need = 2 * dps
-        need = max(need, dps + 10)
-        est = estimate_cost(Ns, need)
-        if need > RANGES_DPS_MAX or est > TIME_LIMIT_SECONDS:
-            raise ValueError(f"lg mu exceeds dps = {dps} digits from N = {bad[0]} on (the operator is singular to "
-                             f"{dps} digits there); the curve up to N = {Ns[-1]} needs dps >= {need} "
-                             f"(estimated {est:.3g} s): ask for N < {bad[0]} or dps = {need}")
-        if progress:
-            progress(0, len(Ns))
-        return condition_curve(exp, Ns, h, need, progress, _raised=True)
-    if bad:
-        raise ValueError(f"lg mu exceeds dps = {dps} digits from N = {bad[0]} on even after raising the digits: "
-                         f"ask for N < {bad[0]}")
     return ConditioningResult(N=Ns, original=orig, normalised=norm, h=h, latitude=exp.site.latitude,
                               variant=m.variant.name, dims=m.dims, dps=dps)
 
