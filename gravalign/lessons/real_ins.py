@@ -114,7 +114,7 @@ def start(exp: Experiment | None = None) -> Studies:
             "dwell": job(dwell_sweep, exp), "peer": job(inu_comparison, 2.0, height_aided=True)}
     jobs.update({lab: job(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
     _, var, grav, cfg = TRUTH_CASES[1]                  # the recommended design's filter, 40 seeds
-    jobs["nees"] = job(truth_nees, exp, var, grav, cfg, 3.0, seeds=40)
+    jobs["nees"] = job(truth_nees, exp, var, grav, cfg, 2.0, seeds=40)
     jobs.update({"sensitivity": job(sensitivity, exp), "prior_echo": job(prior_echo, exp),
                  "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
                  "design_fixed": job(solve_attitude_sigma, exp, rotation=None),
@@ -125,7 +125,8 @@ def start(exp: Experiment | None = None) -> Studies:
                  "robust": job(robust_design, Case(exp=exp, rotation="z180x180:30min",
                                                    aids=("attitude:1arcsec:mount=5arcsec",))),
                  "markov": job(tradeoff, Case(exp=exp, rotation="z180x180:30min",
-                                              aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov"),
+                                              aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov",
+                               fractions=(0.0, 0.5, 0.9)),
                  "divergence": job(inu_simulator_divergence),
                  "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
     return Studies(exp, jobs)

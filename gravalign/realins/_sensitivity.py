@@ -232,7 +232,8 @@ def sensitivity(exp: Experiment | None = None, rotation="z180x180:30min", varian
     target = check_range("target", target, 1e-15, 1.0)
     solver_g = None
     if attitude_sigma is None:
-        sol = solve_attitude_sigma(exp, variant=variant, rotation=rotation, hours=hours, target=target)
+        sol = solve_attitude_sigma(exp, variant=variant, rotation=rotation, hours=hours, target=target,
+                                   attribute=False)
         if not sol.reachable:
             raise ValueError(f"target {target / MGAL:g} mGal is out of reach for this design: {sol.note}")
         attitude_sigma, solver_g = sol.attitude_sigma, sol.sigma_g

@@ -547,7 +547,7 @@ def replace_aid(aid, source: str, value: float):
     return dc_replace(aid, **{attr: value})
 
 
-def tradeoff(case: Case, source: str = "tie", fractions=(0.0, 0.25, 0.5, 0.75, 0.9), target: float = 1e-6,
+def tradeoff(case: Case, source: str = "tie", fractions=(0.0, 0.5, 0.75, 0.9), target: float = 1e-6,
              executor=None) -> TradeOff:
     """The design solver's white sigma against ``source`` at ``fractions`` of its largest value
     (:func:`largest_source`): how much white noise a reference may have for a given tie (or mount,
@@ -676,7 +676,7 @@ def robust_design(case: Case, target: float = 1e-6, margin: float = 0.1, tie_fra
     RobustDesign
     """
     tie_fraction = check_range("tie_fraction", tie_fraction, 1e-3, 0.999)
-    tr = tradeoff(case, "tie", target=target, executor=executor)
+    tr = tradeoff(case, "tie", fractions=(0.0, 0.5, 0.9), target=target, executor=executor)
     if not np.isfinite(tr.largest):
         raise ValueError(f"no frame tie lets this case meet {target / MGAL:g} mGal, even with a perfect reference")
     tie = round_down(tie_fraction * tr.largest, 2)

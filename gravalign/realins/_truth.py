@@ -165,6 +165,12 @@ def aided_truth(exp: Experiment, variant: str, gravity: str, config: AidConfig, 
         raise ValueError(f"prior must be a Prior or None, got {type(prior).__name__}")
     prior = prior or Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)
     m, P0, run = run_config(exp, variant, config, hours, prior, keep=True)
+    return _truth_run(exp, gravity, config, m, P0, run, seed, prior)
+
+
+def _truth_run(exp, gravity, config, m, P0, run, seed, prior):
+    """The simulation and the filtered estimate of one seed, given the case's covariance run
+    (its gains do not depend on the seed: :func:`truth_nees` runs it once for all seeds)."""
     rng = np.random.default_rng(seed)
     x0 = np.sqrt(np.diag(P0)) * rng.standard_normal(len(P0))
     names = list(m.state_names)
@@ -211,9 +217,12 @@ class TruthNees:
 
 
 def _truth_z(args):
-    exp, variant, gravity, config, hours, seed, prior, idx = args
-    r = aided_truth(exp, variant, gravity, config, hours, seed=seed, prior=prior)
-    return (r.err[-1, idx] / r.sigma[-1, idx]).tolist()
+    exp, gravity, config, m, P0, run, seeds, prior, idx = args
+    out = []
+    for seed in seeds:
+        r = _truth_run(exp, gravity, config, m, P0, run, seed, prior)
+        out.append((r.err[-1, idx] / r.sigma[-1, idx]).tolist())
+    return out
 
 
 def truth_nees(exp: Experiment, variant: str, gravity: str, config: AidConfig, hours: float = 3.0,
@@ -250,8 +259,14 @@ def truth_nees(exp: Experiment, variant: str, gravity: str, config: AidConfig, h
         raise ValueError(f"names must be states of the model ({', '.join(all_names)}), got {bad}")
     idx = [all_names.index(n) for n in names]
     ss = tuple(first_seed + 3 * i for i in range(seeds))
+    hours = check_positive("hours", hours)
+    pr = prior or Prior(dq=3.0, dp=0.01, beta=1e-5, g=1e-4)
+    m, P0, run = run_config(exp, variant, config, hours, pr, keep=True)      # the gains: once for all seeds
     mp = executor.map if executor is not None else map
-    z = np.array(list(mp(_truth_z, [(exp, variant, gravity, config, hours, s, prior, idx) for s in ss])))
+    chunks = [ss[i::2] for i in range(2)] if executor is not None else [ss]
+    parts = list(mp(_truth_z, [(exp, gravity, config, m, P0, run, c, pr, idx) for c in chunks]))
+    by_seed = {s: z for c, zs in zip(chunks, parts) for s, z in zip(c, zs)}
+    z = np.array([by_seed[s] for s in ss])
     mz = {n: float(np.mean(z[:, k] ** 2)) for k, n in enumerate(names)}
     lo, hi = chi2.ppf(0.005, seeds) / seeds, chi2.ppf(0.995, seeds) / seeds
     return TruthNees(names=tuple(names), mean_z2=mz, interval=(float(lo), float(hi)),
