@@ -36,17 +36,17 @@ def main(argv=None):
     args = ap.parse_args(argv)
     import gravalign as ga
     from gravalign.case import Case
-    from gravalign.studies import sweep
+    from gravalign.studies import run_study
     n_lat = max(1, args.points // 4)
     grid = {"latitude": list(np.round(np.linspace(0.0, 85.0, n_lat), 6)),
             "rotation": ["z180:30min", "z180x180:30min"], "aid": ["attitude:1arcsec", "attitude:1arcsec:mount=5arcsec"]}
     base = Case(exp=ga.Experiment.paper(h=args.h), hours=args.hours)
     npts = n_lat * 4
     t = time.perf_counter()
-    s = sweep("design", grid, base=base, progress=False)
+    s = run_study("design", grid, base=base, progress=False)
     t_serial = time.perf_counter() - t
     t = time.perf_counter()
-    p = sweep("design", grid, base=base, executor="processes", progress=False)
+    p = run_study("design", grid, base=base, executor="processes", progress=False)
     t_pool = time.perf_counter() - t
     same = bool(np.array_equal(s.stated_sigma.values, p.stated_sigma.values, equal_nan=True))
     runs = float(np.nansum(s.runs.values))
@@ -57,9 +57,9 @@ def main(argv=None):
         import distributed
         with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True,
                                       dashboard_address=None) as cl, distributed.Client(cl) as client:
-            sweep("design", {"latitude": [0.0]}, base=base, executor=client, progress=False)   # warm the workers
+            run_study("design", {"latitude": [0.0]}, base=base, executor=client, progress=False)   # warm the workers
             t = time.perf_counter()
-            d = sweep("design", grid, base=base, executor=client, progress=False)
+            d = run_study("design", grid, base=base, executor=client, progress=False)
             t_dask = time.perf_counter() - t
         same = bool(np.array_equal(s.stated_sigma.values, d.stated_sigma.values, equal_nan=True))
         print(f"  Dask LocalCluster (2 workers) {t_dask:.2f} s: x{t_serial / t_dask:.2f} against serial, "
@@ -82,10 +82,10 @@ def main(argv=None):
     pts = {"latitude": [30.0, 60.0]}
     hb = base.replace(hours=0.5, form="mp50")
     t = time.perf_counter()
-    sweep("sigma", pts, base=hb, progress=False)
+    run_study("sigma", pts, base=hb, progress=False)
     t_mp_serial = time.perf_counter() - t
     t = time.perf_counter()
-    sweep("sigma", pts, base=hb, executor="processes", progress=False)
+    run_study("sigma", pts, base=hb, executor="processes", progress=False)
     t_mp_pool = time.perf_counter() - t
     print(f"mp50 sigma, 2 points of 0.5 h: serial {t_mp_serial:.2f} s, pool {t_mp_pool:.2f} s: "
           f"x{t_mp_serial / t_mp_pool:.2f}")

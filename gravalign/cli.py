@@ -200,7 +200,7 @@ def _design(args):
 
 
 def _sweep(args):
-    from gravalign.studies import estimate, parse_grid, sweep
+    from gravalign.studies import estimate, parse_grid, run_study
     from gravalign.validation import check_count
     grid = parse_grid(args.grid or [])
     case = case_from_args(args, hours=args.hours)
@@ -220,7 +220,7 @@ def _sweep(args):
             os.environ["GRAVALIGN_WORKERS"] = str(n)
     _announce(f"sweep of {grid.size} points", est)
     print(f"sweep: {grid.size} points, estimated {est:.3g} s serially on this machine", file=sys.stderr, flush=True)
-    ds = sweep(args.study, grid, base=case, executor=executor, out=args.out, resume=args.resume, force=args.force,
+    ds = run_study(args.study, grid, base=case, executor=executor, out=args.out, resume=args.resume, force=args.force,
                progress=True if sys.stderr.isatty() else _progress("sweep point"), **kw)
     failed = int((ds["error"] != "").sum())
     out = {"study": args.study, "points": grid.size, "failed": failed, "grid": grid.as_dict(),

@@ -9,7 +9,7 @@ import pytest
 
 import gravalign as ga
 from gravalign.case import Case
-from gravalign.studies import open_study, parse_grid, point_case, sweep
+from gravalign.studies import open_study, parse_grid, point_case, run_study
 
 EXP = ga.Experiment.paper(h=120.0)
 BASE = Case(exp=EXP, hours=2.0)
@@ -24,7 +24,7 @@ def sha(path):
 @pytest.fixture(scope="module")
 def serial(tmp_path_factory):
     out = tmp_path_factory.mktemp("s") / "serial.nc"
-    return sweep("sigma", GRID, base=BASE, out=out, progress=False), out
+    return run_study("sigma", GRID, base=BASE, out=out, progress=False), out
 
 
 def test_labelled_and_checked_against_direct_runs(serial):
@@ -47,26 +47,26 @@ def test_labelled_and_checked_against_direct_runs(serial):
 def test_three_engines_same_bytes(serial, tmp_path):
     _, ref = serial
     pool_out = tmp_path / "pool.nc"
-    sweep("sigma", GRID, base=BASE, executor="processes", out=pool_out, progress=False)
+    run_study("sigma", GRID, base=BASE, executor="processes", out=pool_out, progress=False)
     assert sha(pool_out) == sha(ref)
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
             distributed.Client(cl) as client:
         dask_out = tmp_path / "dask.nc"
-        sweep("sigma", GRID, base=BASE, executor=client, out=dask_out, progress=False)
+        run_study("sigma", GRID, base=BASE, executor=client, out=dask_out, progress=False)
         assert sha(dask_out) == sha(ref)
 
 
 def test_a_failing_point_is_recorded_and_the_others_finish(tmp_path):
     grid = {"latitude": [10.0, 50.0], "rotation": ["z180x180:30min", "z180:7s"]}   # 7 s is not a multiple of h
-    ds = sweep("sigma", grid, base=BASE, progress=False)
+    ds = run_study("sigma", grid, base=BASE, progress=False)
     bad = ds.error.sel(rotation="z180:7s").values
     assert all(m.startswith("ValueError") and "dwell" in m for m in bad)
     assert np.isnan(ds.sigma_g1.sel(rotation="z180:7s")).all()
     assert np.isfinite(ds.sigma_g1.sel(rotation="z180x180:30min")).all()
     assert (ds.error.sel(rotation="z180x180:30min") == "").all()
     with pytest.raises(ValueError, match="point"):
-        sweep("sigma", grid, base=BASE, progress=False, on_error="raise")
+        run_study("sigma", grid, base=BASE, progress=False, on_error="raise")
 
 
 def test_interrupted_sweep_resumes_to_the_same_file(serial, tmp_path):
@@ -86,15 +86,15 @@ def test_interrupted_sweep_resumes_to_the_same_file(serial, tmp_path):
     eng.Checkpoint.__init__ = eager
     try:
         with pytest.raises(KeyboardInterrupt):
-            sweep("sigma", GRID, base=BASE, out=out, progress=stop_after_three)
+            run_study("sigma", GRID, base=BASE, out=out, progress=stop_after_three)
     finally:
         eng.Checkpoint.__init__ = old
     part = open_study(out)
     assert 1 <= int(part.done.sum()) < 8
-    ds = sweep("sigma", GRID, base=BASE, out=out, resume=True, progress=False)
+    ds = run_study("sigma", GRID, base=BASE, out=out, resume=True, progress=False)
     assert int(ds.done.sum()) == 8 and sha(out) == sha(ref)
     with pytest.raises(ValueError, match="another study"):
-        sweep("sigma", {"latitude": [1.0]}, base=BASE, out=out, resume=True, progress=False)
+        run_study("sigma", {"latitude": [1.0]}, base=BASE, out=out, resume=True, progress=False)
 
 
 def _custom():
@@ -108,17 +108,17 @@ def test_custom_variant_travels_to_spawned_and_dask_workers(tmp_path):
         ga.register_variant(v)
     grid = {"variant": [v.name, "paper"], "latitude": [30.0]}
     base = Case(exp=EXP, hours=1.0)
-    ref = sweep("sigma", grid, base=base, progress=False)
+    ref = run_study("sigma", grid, base=base, progress=False)
     # the custom variant is the paper's signs: both rows agree with each other and with a direct run
     np.testing.assert_array_equal(ref.sigma_g1.sel(variant=v.name).values, ref.sigma_g1.sel(variant="paper").values)
     with ProcessPoolExecutor(2, mp_context=multiprocessing.get_context("spawn")) as ex:
-        got = sweep("sigma", grid, base=base, executor=ex, progress=False)
+        got = run_study("sigma", grid, base=base, executor=ex, progress=False)
     assert (got.error == "").all()
     np.testing.assert_array_equal(got.sigma_g1.values, ref.sigma_g1.values)
     distributed = pytest.importorskip("distributed")
     with distributed.LocalCluster(n_workers=1, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
             distributed.Client(cl) as client:
-        got = sweep("sigma", grid, base=base, executor=client, progress=False)
+        got = run_study("sigma", grid, base=base, executor=client, progress=False)
     assert (got.error == "").all()
     np.testing.assert_array_equal(got.sigma_g1.values, ref.sigma_g1.values)
 
@@ -133,14 +133,14 @@ def test_bad_input_is_one_line(bad, needle):
     args = dict(study="sigma", grid={"latitude": [0.0]}, base=BASE, progress=False)
     args.update(bad)
     with pytest.raises(ValueError, match=needle):
-        sweep(**args)
+        run_study(**args)
 
 
 def test_parse_grid_and_budget():
     g = parse_grid(["latitude=0:90:15", "rotation=z180:30min,z180x180:30min"])
     assert g.shape == (7, 2) and g.axes[0][1][-1] == 90.0
     with pytest.raises(ValueError, match="estimated"):
-        sweep("design", {"latitude": list(np.linspace(0, 80, 400)), "hours": [24.0, 48.0, 72.0, 96.0]}, base=Case(),
+        run_study("design", {"latitude": list(np.linspace(0, 80, 400)), "hours": [24.0, 48.0, 72.0, 96.0]}, base=Case(),
               progress=False)
 
 

@@ -46,7 +46,7 @@ from gravalign.derivation import compare_with_variant, derive
 from gravalign.lessons.kalman import g_sigma
 from gravalign.observability import observability
 from gravalign.realins import AidConfig, g_sigma_hv
-from gravalign.units import MGAL
+from gravalign.units import ARCSEC, MGAL
 
 __all__ = [
     "EXERCISES",
@@ -97,7 +97,7 @@ class Mistake:
 UNIT_SLIPS = {"mGal": ((1e-5, "in m/s^2: the question asks mGal (1 mGal = 1e-5 m/s^2)"),
                        (1e5, "1e5 times too large: mGal is 1e-5 m/s^2, not 1e5")),
               "%": ((0.01, "a fraction: the question asks per cent"),),
-              "arcsec": ((1 / 206264.80624709636, "in rad: the question asks arcsec"),),
+              "arcsec": ((ARCSEC, "in rad: the question asks arcsec"),),
               "s^2": ()}
 
 
@@ -385,7 +385,7 @@ _LIST = (
         "costs z180:30min at 40 deg latitude, h = 60 s, 12 h.",
         {"latitude": 40.0, "h": 60.0, "hours": 12.0, "rotation": "z180:30min", "mount_arcsec": 5.0,
          "target_mgal": 0.1}, "relative", 0.02, "%",
-        "sweep('design', {'aid': [plain, with mount]}, base=Case(...), target=1e-6); compare stated_sigma.",
+        "run_study('design', {'aid': [plain, with mount]}, base=Case(...), target=1e-6); compare stated_sigma.",
         _solve_studies_mount),
 )
 

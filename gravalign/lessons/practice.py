@@ -13,8 +13,8 @@ from __future__ import annotations
 import pathlib
 import re
 
-__all__ = ["SOLUTION_END", "SOLUTION_START", "exercise_ids_in", "practice_notebook", "solution",
-           "strip_solutions", "write_practice"]
+__all__ = ["SOLUTION_END", "SOLUTION_START", "exercise_ids_in", "practice_notebook", "strip_solutions",
+           "write_practice"]     # solution: gravalign.lessons.solution is its one public path
 
 SOLUTION_START = "{solution-start}"      #: the Markdown fence that opens a gated solution
 SOLUTION_END = "{solution-end}"          #: and the one that closes it

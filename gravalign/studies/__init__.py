@@ -5,7 +5,7 @@ A study is a function of one :class:`~gravalign.case.Case` (:data:`STUDIES`: ``"
 horizon, ``"design"`` -- the design solver --, ``"conditioning"`` -- the curve of Fig. 1); a grid
 names any field of the case (:data:`PARAMETERS`: latitude, variant, sensor grade or sigma,
 rotation, aids, IMU errors, prior, horizon, form) and the study's own keywords (target, margin);
-:func:`sweep` runs every point serially, on the process pool (``"processes"``), on any
+:func:`run_study` runs every point serially, on the process pool (``"processes"``), on any
 ``concurrent.futures.Executor`` or on a Dask cluster (a ``distributed.Client`` or its address,
 ``pip install "gravalign[scale]"``), and returns the same Dataset -- the same bytes in its NetCDF
 file -- whichever ran it.  Failed points are recorded, results stream to the file as they
@@ -23,15 +23,15 @@ workers, progress, failures), ``_sweep`` (the Dataset, the file, resume).
 Examples
 --------
 >>> from gravalign.case import Case
->>> from gravalign.studies import sweep
->>> ds = sweep("sigma", {"latitude": [0.0, 45.0]}, base=Case(hours=0.1), progress=False)
+>>> from gravalign.studies import run_study
+>>> ds = run_study("sigma", {"latitude": [0.0, 45.0]}, base=Case(hours=0.1), progress=False)
 >>> ds.sigma_g3.dims, ds.sigma_g3.attrs["units"]
 (('latitude',), 'm/s^2')
 """
 from gravalign.studies._engine import resolve_executor, run_point
 from gravalign.studies._functions import STATE_UNITS, STUDIES, Study
 from gravalign.studies._grid import PARAMETERS, Grid, apply_point, parse_grid
-from gravalign.studies._sweep import BUDGET_SECONDS, FORMAT, estimate, open_study, point_case, save, sweep
+from gravalign.studies._sweep import BUDGET_SECONDS, FORMAT, estimate, open_study, point_case, run_study, save
 
 __all__ = ["BUDGET_SECONDS", "FORMAT", "PARAMETERS", "STATE_UNITS", "STUDIES", "Grid", "Study", "apply_point",
-           "estimate", "open_study", "parse_grid", "point_case", "resolve_executor", "run_point", "save", "sweep"]
+           "estimate", "open_study", "parse_grid", "point_case", "resolve_executor", "run_point", "run_study", "save"]

@@ -22,7 +22,7 @@ class Study:
     Attributes
     ----------
     name : str
-        Its name (``sweep(study=...)``, ``--study``).
+        Its name (``run_study(study=...)``, ``--study``).
     description : str
         One line.
     run : callable

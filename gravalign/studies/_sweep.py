@@ -1,4 +1,4 @@
-"""The one study API: :func:`sweep` a study over a grid, get a labelled :class:`xarray.Dataset`."""
+"""The one study API: :func:`run_study` a study over a grid, get a labelled :class:`xarray.Dataset`."""
 from __future__ import annotations
 
 import hashlib
@@ -66,7 +66,7 @@ def _fingerprint(study, grid: Grid, base: Case, kwargs) -> str:
     return hashlib.sha256(text.encode()).hexdigest()
 
 
-def sweep(study: str, grid, base: Case | None = None, executor=None, on_error: str = "record", progress=None,
+def run_study(study: str, grid, base: Case | None = None, executor=None, on_error: str = "record", progress=None,
           out=None, resume: bool = False, force: bool = False, **kwargs):
     """Run ``study`` at every point of ``grid``; a labelled Dataset of the results.
 
@@ -306,7 +306,7 @@ def point_case(ds, **selection) -> Case:
     Parameters
     ----------
     ds : xarray.Dataset
-        From :func:`sweep` or :func:`open_study`.
+        From :func:`run_study` or :func:`open_study`.
     **selection
         One value per grid parameter.
 
