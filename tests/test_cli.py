@@ -189,7 +189,22 @@ def test_a_reader_that_closes_stdout_early_gets_no_traceback():
     rc = p.wait(timeout=120)
     assert head.startswith(b'{"t": [0.0, 20.0')
     assert "Traceback" not in err and "BrokenPipeError" not in err and "Exception ignored" not in err, err
+    if rc == 0 and not _closed_pipe_raises():
+        pytest.skip("this machine's kernel accepts writes into a pipe whose reader closed (no EPIPE): "
+                    "nothing to handle")
     assert rc == 141
+
+
+def _closed_pipe_raises() -> bool:
+    """Whether a write of 8 MB into a pipe whose reader has closed raises BrokenPipeError here."""
+    code = ("import sys\ntry:\n    sys.stdout.write('x' * 8_000_000); sys.stdout.flush(); print('ok', file=sys.stderr)\n"
+            "except BrokenPipeError:\n    print('epipe', file=sys.stderr)\n")
+    p = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    p.stdout.read(10)
+    p.stdout.close()
+    err = p.stderr.read().decode()
+    p.wait(timeout=60)
+    return "epipe" in err
 
 
 def test_json_flag_chooses_json_and_the_default_is_a_readable_summary(capsys):

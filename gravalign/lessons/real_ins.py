@@ -30,6 +30,7 @@ from gravalign.realins import (
     sensitivity,
     solve_attitude_sigma,
     tide_effect,
+    tide_year,
     tradeoff,
     truth_nees,
 )
@@ -56,6 +57,8 @@ class Studies:
         ``"robust"`` (:func:`gravalign.realins.robust_design` of z180x180:30min with a 5″ mount:
         the tie trade-off and the design with a 10 % margin and its headroom),
         ``"markov"`` (the white sigma against a 1-h Gauss-Markov reference error, z180x180:30min),
+        ``"tide_year_flip"``, ``"tide_year_flip_star"``, ``"tide_year_z180"`` (the unmodelled
+        tide's bias over 52 start dates of 2020, ground-tied and star-referenced horizontal),
         ``"nees"`` (:func:`gravalign.realins.truth_nees` of the second truth case, 40 seeds),
         ``"tide_z180"`` (the unmodelled tide through z180:30min with the 1″ reference) and
         ``"divergence"`` (the nonlinear simulator against free-inertial inu in 3D, central and
@@ -128,7 +131,10 @@ def start(exp: Experiment | None = None) -> Studies:
                                               aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov",
                                fractions=(0.0, 0.5, 0.9)),
                  "divergence": job(inu_simulator_divergence),
-                 "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",))})
+                 "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",)),
+                 "tide_year_flip": job(tide_year, exp, rotation="z180x180:30min", starts=52),
+                 "tide_year_flip_star": job(tide_year, exp, rotation="z180x180:30min", starts=52, frame="star"),
+                 "tide_year_z180": job(tide_year, exp, rotation="z180:30min", starts=52)})
     return Studies(exp, jobs)
 
 
