@@ -362,11 +362,27 @@ def conditioning_figure(latitude=45.0, h=100.0, variant="paper"):
     exp = Experiment.paper(latitude=latitude, variant=variant)
     a = float64_condition(exp, CONDITIONING_N, h=h)
     b = float64_condition(exp, CONDITIONING_N, h=h, normalised=True)
+    ya, yb = np.array(_field(a, "svd"), float), np.array(_field(b, "svd"), float)
+    Ns = np.array(CONDITIONING_N)
     with style():
         fig, ax = plt.subplots(figsize=(6.5, 3.8))
-        ax.semilogx(CONDITIONING_N, np.array(_field(a, "svd")), "o-", label="1: original (float64 SVD)")
-        ax.semilogx(CONDITIONING_N, np.array(_field(b, "svd")), "s-", label="2: column-normalised (float64 SVD)")
-        ax.set_xlabel("N"); ax.set_ylabel("lg mu(N)"); ax.legend()
+        for y, mk, lab in ((ya, "o-", "1: original (float64 SVD)"), (yb, "s-", "2: column-normalised (float64 SVD)")):
+            ok = np.isfinite(y)
+            if ok.any():
+                ax.semilogx(Ns[ok], y[ok], mk, label=lab)
+        gone = [int(n) for n, x, z in zip(Ns, ya, yb) if not (np.isfinite(x) and np.isfinite(z))]
+        if gone:
+            # never a blank plot: say where float64 cannot resolve the curve, and why
+            msg = (f"no float64 value at N = {', '.join(map(str, gone[:6]))}{' ...' if len(gone) > 6 else ''}:\n"
+                   f"the operator is singular to double precision there (lg mu > ~16);\n"
+                   f"the certified 50-digit curve (condition_curve) resolves it")
+            ax.text(0.5, 0.5, msg, transform=ax.transAxes, ha="center", va="center", fontsize=8,
+                    bbox=dict(boxstyle="round", fc="white", ec="0.6"))
+        if not (np.isfinite(ya).any() or np.isfinite(yb).any()):
+            ax.set_xlim(Ns.min(), Ns.max()); ax.set_xscale("log"); ax.set_ylim(0, 20)
+        ax.set_xlabel("N"); ax.set_ylabel("lg mu(N)")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(fontsize=8, loc="lower left")
         ax.set_title(f"phi = {latitude:g} deg, h = {h:g} s, {variant}")
     return fig
 
