@@ -48,7 +48,7 @@ class Studies:
     exp : Experiment
         The experiment they share.
     jobs : dict
-        Name -> future: ``"realisability"``, ``"attitude"`` (the attitude-reference sweep),
+        Name -> future: ``"aid_table"`` (the chapter's table, prior marks on), ``"realisability"``, ``"attitude"`` (the attitude-reference sweep),
         ``"dwell"`` (the dwell sweep), ``"peer"`` (inu, 2 h, height aided), each label of
         :data:`~gravalign.realins.TRUTH_CASES`, ``"prior_echo"`` (:func:`prior_echo`),
         ``"sensitivity"`` (:func:`gravalign.realins.sensitivity` of z180x180:30min),
@@ -90,8 +90,11 @@ class Studies:
         return {lab: self.result(lab) for lab, *_ in TRUTH_CASES}
 
     def aid_table(self, **kw):
-        """:func:`gravalign.realins.aid_table` of :attr:`exp` on the shared pool (keywords passed
-        on), through :func:`gravalign.lessons.memo.memo`."""
+        """:func:`gravalign.realins.aid_table` of :attr:`exp` (keywords passed on), through
+        :func:`gravalign.lessons.memo.memo`: the started job for ``prior_marks=True`` (the
+        chapter's table), else on the shared pool."""
+        if kw == {"prior_marks": True} and "aid_table" in self.jobs:
+            return self.result("aid_table")
         return memo(aid_table, self.exp, executor=shared_pool(), **kw)
 
 
@@ -113,28 +116,31 @@ def start(exp: Experiment | None = None) -> Studies:
     def job(fn, *args, **kwargs):          # stored by the build, loaded by a live notebook (lessons.memo)
         return pool.submit(memo, fn, *args, **kwargs)
 
-    jobs = {"realisability": job(realisability, exp), "attitude": job(design_sweep, exp),
-            "dwell": job(dwell_sweep, exp), "peer": job(inu_comparison, 2.0, height_aided=True)}
-    jobs.update({lab: job(aided_truth, exp, var, grav, cfg, 3.0) for lab, var, grav, cfg in TRUTH_CASES})
+    # in the order the chapter needs them (the pool is first come, first served): the aid table
+    # first, in one worker, so that its cell does not wait for the whole queue; the long design
+    # studies of the last sections last, so that the chapter's own cells run beside them
+    mount = ("attitude:1arcsec:mount=5arcsec",)
     _, var, grav, cfg = TRUTH_CASES[1]                  # the recommended design's filter, 40 seeds
-    jobs["nees"] = job(truth_nees, exp, var, grav, cfg, 2.0, seeds=40)
-    jobs.update({"sensitivity": job(sensitivity, exp), "prior_echo": job(prior_echo, exp),
+    jobs = {"aid_table": job(aid_table, exp, prior_marks=True), "realisability": job(realisability, exp),
+            "prior_echo": job(prior_echo, exp)}
+    jobs.update({lab: job(aided_truth, exp, v, g, c, 3.0) for lab, v, g, c in TRUTH_CASES})
+    jobs.update({"nees": job(truth_nees, exp, var, grav, cfg, 2.0, seeds=40),
+                 "attitude": job(design_sweep, exp), "dwell": job(dwell_sweep, exp),
                  "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
                  "design_fixed": job(solve_attitude_sigma, exp, rotation=None),
-                 "design_z180_mount": job(solve_attitude_sigma, exp, rotation="z180:30min",
-                                          aids=("attitude:1arcsec:mount=5arcsec",)),
-                 "design_fixed_mount": job(solve_attitude_sigma, exp, rotation=None,
-                                           aids=("attitude:1arcsec:mount=5arcsec",)),
-                 "robust": job(robust_design, Case(exp=exp, rotation="z180x180:30min",
-                                                   aids=("attitude:1arcsec:mount=5arcsec",))),
-                 "markov": job(tradeoff, Case(exp=exp, rotation="z180x180:30min",
-                                              aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov",
-                               fractions=(0.0, 0.5, 0.9)),
-                 "divergence": job(inu_simulator_divergence),
+                 "design_z180_mount": job(solve_attitude_sigma, exp, rotation="z180:30min", aids=mount),
+                 "design_fixed_mount": job(solve_attitude_sigma, exp, rotation=None, aids=mount),
+                 "sensitivity": job(sensitivity, exp),
                  "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",)),
                  "tide_year_flip": job(tide_year, exp, rotation="z180x180:30min", starts=52),
                  "tide_year_flip_star": job(tide_year, exp, rotation="z180x180:30min", starts=52, frame="star"),
-                 "tide_year_z180": job(tide_year, exp, rotation="z180:30min", starts=52)})
+                 "tide_year_z180": job(tide_year, exp, rotation="z180:30min", starts=52),
+                 "robust": job(robust_design, Case(exp=exp, rotation="z180x180:30min", aids=mount)),
+                 "markov": job(tradeoff, Case(exp=exp, rotation="z180x180:30min",
+                                              aids=("attitude:1arcsec:markov=0.1arcsec/1h",)), "markov",
+                               fractions=(0.0, 0.5, 0.9)),
+                 "peer": job(inu_comparison, 2.0, height_aided=True),
+                 "divergence": job(inu_simulator_divergence)})
     return Studies(exp, jobs)
 
 
