@@ -112,7 +112,8 @@ def main_instructions(n1=150, n2=450):
 
 
 if __name__ == "__main__":
-    if "--instructions" in sys.argv[1:]:
+    from _cli import parse
+    if parse(__doc__, [("--instructions", "count instructions with valgrind instead of timing")]).instructions:
         print("Fig. 1, both curves, 50 digits, counted by valgrind --tool=callgrind:")
         main_instructions()
     else:

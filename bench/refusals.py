@@ -56,4 +56,6 @@ def run():
 
 
 if __name__ == "__main__":
+    from _cli import parse
+    parse(__doc__)
     run()

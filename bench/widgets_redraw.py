@@ -58,4 +58,6 @@ def main():
 
 
 if __name__ == "__main__":
+    from _cli import parse
+    parse(__doc__)
     main()
