@@ -124,3 +124,25 @@ def test_no_pickle_load_outside_the_data_unpickler():
     out = subprocess.run(["grep", "-rnE", r"pickle\.loads?\(|sympify\(|\beval\(|\bexec\(", root, "--include=*.py"],
                          capture_output=True, text=True).stdout
     assert out == "", out
+
+
+def test_limits_that_slipped():
+    """filter_data refuses a J longer than the run (it was cut silently); tide times take an aware
+    start as its UTC; the normal field is defined at the poles (and continuous there)."""
+    import datetime as dt
+
+    import numpy as np
+
+    import gravalign as ga
+    from gravalign.gravity import times_utc
+    e = ga.Experiment.paper()
+    dm = ga.discrete_model(e)
+    run = ga.kalman.covariance_run(dm, ga.Prior().covariance(e, dm.state_names), 5, keep=True)
+    with pytest.raises(ValueError, match=r"J must have shape \(6, 6\)"):
+        ga.kalman.filter_data(dm, run, np.zeros((7, 6)))
+    aware = dt.datetime(2021, 6, 1, 14, tzinfo=dt.timezone(dt.timedelta(hours=2)))
+    np.testing.assert_array_equal(times_utc(aware, 1.0, 600.0), times_utc(dt.datetime(2021, 6, 1, 12), 1.0, 600.0))
+    pytest.importorskip("boule")
+    from gravalign.gravity import normal_field
+    a, b = normal_field(89.999), normal_field(90.0)
+    assert np.allclose(a.G0, b.G0, rtol=1e-6) and np.all(np.isfinite(b.Gamma))

@@ -106,7 +106,7 @@ def normal_field(latitude: float = 45.0, height: float = 0.0) -> NormalField:
     Parameters
     ----------
     latitude : float
-        Geodetic latitude, deg, in [-89, 89] (the east axis is undefined at the poles).
+        Geodetic latitude, deg, in [-90, 90] (at the poles the axes are those of longitude 0: east = +y of ECEF).
     height : float
         Ellipsoidal height, m, in [-1e4, 1e5].
 
@@ -114,7 +114,7 @@ def normal_field(latitude: float = 45.0, height: float = 0.0) -> NormalField:
     -------
     NormalField
     """
-    latitude = check_range("latitude", latitude, -89.0, 89.0)
+    latitude = check_range("latitude", latitude, -90.0, 90.0)
     height = check_range("height", height, -1e4, 1e5)
     from gravalign._optional import optional_import
     boule = optional_import("boule", "the WGS-84 normal field (gravalign.gravity)")

@@ -143,8 +143,9 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
         raise ValueError(f"model and run do not match: the model has {sch.n} states and {m} residuals, the run "
                          f"{len(run.state_names)} states and gains of shape {run.gains[0].shape} (a run of "
                          "another model?)")
-    if J.ndim != 3 or J.shape[1] < K + 1 or J.shape[2] != m:
-        raise ValueError(f"J must have shape (runs, >= {K + 1}, {m}), got {J.shape}")
+    if J.ndim != 3 or J.shape[1] != K + 1 or J.shape[2] != m:
+        raise ValueError(f"J must have shape ({K + 1}, {m}) or (runs, {K + 1}, {m}) (K + 1 = {K + 1} epochs of the "
+                         f"run, {m} residuals), got {J.shape[1:] if single else J.shape}")
     seq = sch.segments(K)
     xh = np.zeros((J.shape[0], K + 1, sch.n))
     for k in range(1, K + 1):
