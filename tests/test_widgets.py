@@ -158,7 +158,9 @@ def _pixels(fig):
 @pytest.mark.parametrize("make, moves", [
     ("live_sigma_explorer", [{"latitude": 30.0}, {"sigma_q": 1.0}, {"grade": "tactical"}, {"hours": 3.0},
                              {"variant": "derived"}, {"h": 100.0, "latitude": -60.0}]),
-    ("live_conditioning_explorer", [{"latitude": 75.0}, {"h": 400.0}, {"variant": "derived"}]),
+    # (the derived variant has N where float64 gives no value: its figure says so in a text, and is
+    # therefore drawn new, not updated -- see the test below)
+    ("live_conditioning_explorer", [{"latitude": 75.0}, {"h": 400.0}, {"latitude": 30.0}]),
 ])
 def test_updating_the_shown_figure_draws_what_a_new_figure_draws(make, moves):
     """The in-place update (new data, limits and titles copied into the shown figure) is pixel for
@@ -171,6 +173,13 @@ def test_updating_the_shown_figure_draws_what_a_new_figure_draws(make, moves):
         a, b = fast.set(**values), ref.set(**values)
         assert a is shown and b is not shown                  # one updated, one new
         assert np.array_equal(_pixels(a), _pixels(b)), values
+
+
+def test_a_gap_in_the_conditioning_curve_is_said_and_drawn_new():
+    fast = widgets.live_conditioning_explorer()
+    shown = fast.figure
+    new = fast.set(variant="derived", h=200.0, latitude=60.0)
+    assert new is not shown and any("singular to double precision" in t.get_text() for t in new.axes[0].texts)
 
 
 def test_a_figure_with_other_artists_is_drawn_new_not_updated():
