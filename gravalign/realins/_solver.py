@@ -300,7 +300,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
                 note=f"out of reach: even a perfect reference (sigma = {SIGMA_MIN:g} rad) leaves sigma({comp}) = "
                      f"{max(floor.sigma_g) / MGAL:.4g} mGal > {target / MGAL:.4g} mGal"
                      + (f" with every stated error x{1 + margin:g}" if margin else "")
-                     + f"; the floor is set by {_source_words(src, nominal)}")
+                     + f"; the floor is set by {_source_words(src, nominal.sources())}")
     elif x0 == hi_x:
         return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
     # bracket the root.  Each guess comes from the variance model sigma_i^2 = a_i + b_i s^2 per
@@ -345,7 +345,7 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
     knife = any(v < KNIFE_EDGE for k, v in room.items() if k != "reference")
     note = (f"largest reference sigma meeting {target / MGAL:.4g} mGal on g1, g2, g3: {root / ARCSEC:.4g} arcsec "
             f"(stated {stated / ARCSEC:.3g}″, rounded down), limited by {comp}, set by "
-            f"{_source_words(what['limiting_source'], nominal)}"
+            f"{_source_words(what['limiting_source'], nominal.sources())}"
             + (f"; with every stated error x{1 + margin:g} at once" if margin else "; no margin on the stated errors")
             + f"; x0.99 meets: {inside.meets}, x1.01 meets: {outside.meets}"
             + _room_words(room, knife) + _prior_words(what["prior_limited"]))
@@ -354,12 +354,13 @@ def solve_attitude_sigma(exp: Experiment | None = None, variant: str = "derived-
                           **common, runs=counter["runs"], seconds=time.perf_counter() - t0, note=note)
 
 
-def _source_words(src: str, case: Case) -> str:
+def _source_words(src: str, sources: dict) -> str:
+    """The limiting source in words, with its stated sigma (``sources``: name -> sigma, SI)."""
     if src == "prior":
         return "the prior (the limiting sigma is its echo, not a result)"
     if src not in ERROR_SOURCES:
         return src
-    val = case.sources().get(src)
+    val = sources.get(src)
     return f"{src} ({ERROR_SOURCES[src][0]}" + (f", {source_value_text(src, val)})" if val else ")")
 
 
@@ -608,11 +609,11 @@ def answer_sentence(sol: DesignSolution, schedule: str = "") -> str:
     if not sol.reachable:
         return (f"With {sched}, {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h is out of reach even with a "
                 f"perfect reference: {sol.limiting} stays at {max(sol.sigma_g) / MGAL:.3g} mGal, set by "
-                f"{_source_words(sol.limiting_source, _case_of(sol))}.")
+                f"{_source_words(sol.limiting_source, sol.setup.get('sources', {}))}.")
     mg = f"every stated error ×{1 + sol.margin:g} at once" if sol.margin else "no margin on the stated errors"
     txt = (f"With {sched}, an attitude reference of at most {sol.stated_sigma / ARCSEC:.3g}″ white noise per "
            f"{s.get('h', 0):g}-s sample meets {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h ({mg}); "
-           f"{sol.limiting} is the limiting component, set by {_source_words(sol.limiting_source, _case_of(sol))}")
+           f"{sol.limiting} is the limiting component, set by {_source_words(sol.limiting_source, sol.setup.get('sources', {}))}")
     room = {k: v for k, v in sol.headroom.items() if k != "reference"}
     if room:
         k = min(room, key=room.get)
@@ -621,14 +622,6 @@ def answer_sentence(sol: DesignSolution, schedule: str = "") -> str:
     if any(sol.prior_limited.values()):
         txt += f"; {', '.join(c for c, v in sol.prior_limited.items() if v)} are the prior's echo"
     return txt + f" (prior: {sol.prior})."
-
-
-def _case_of(sol: DesignSolution) -> Case:
-    """A case carrying the nominal sources of a solution (for the words only)."""
-    class _Src:
-        def sources(self):
-            return sol.setup.get("sources", {})
-    return _Src()
 
 
 @dataclass(frozen=True)
