@@ -44,19 +44,8 @@ def instructor_mode() -> bool:
 
 
 def strip_solution_cells(nb) -> int:
-    """Remove the cells of gated solutions from a notebook (in place):
-    :func:`gravalign.lessons.practice.strip_solutions`, the one home of the rule.
-
-    Parameters
-    ----------
-    nb : nbformat.NotebookNode
-        A notebook read by jupytext.
-
-    Returns
-    -------
-    int
-        Number of cells removed.
-    """
+    """:func:`gravalign.lessons.practice.strip_solutions` (the one home of the rule): the solution
+    cells removed from ``nb`` in place; returns how many."""
     from gravalign.lessons.practice import strip_solutions
     return strip_solutions(nb)
 

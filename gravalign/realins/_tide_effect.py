@@ -114,17 +114,20 @@ def _tide_series(exp, longitude, start, hours, frame):
     return tide, tide_mid
 
 
-def _tide_errors(m, run, tide_mid) -> np.ndarray:
-    """(K+1, 3) error of the g estimate against the static g, the tide fed in at the midpoints."""
+def _steps(m, run):
+    """(K, the float64 segments, the segment of each step, n, the columns of g1..3) of a run."""
     K = len(run.gains)
     segs, sch = float_segments(m)
-    seq = sch.segments(K)
     names = list(m.state_names)
-    ig = [names.index(f"g{i}") for i in (1, 2, 3)]
+    return K, segs, sch.segments(K), len(names), [names.index(f"g{i}") for i in (1, 2, 3)]
+
+
+def _tide_errors(m, run, tide_mid) -> np.ndarray:
+    """(K+1, 3) error of the g estimate against the static g, the tide fed in at the midpoints."""
+    K, segs, seq, n, ig = _steps(m, run)
     # the truth x_k = Phi (x_(k-1) + D_(k-1)) (D moves the g states to the tide) grows like
     # exp(t / 570 s) in its vertical channel, so residuals of 24 h overflow float64; the filter's
     # error e = x - x_hat = (I - K H) Phi (e + D) does not (same gains, same Phi, exact algebra)
-    n = len(names)
     I = np.eye(n)
     e = np.zeros(n)
     err = np.zeros((K + 1, 3))
@@ -143,12 +146,7 @@ def _tide_final_operator(m, run) -> np.ndarray:
     """(K, 3, 3) G_k with e_K[g] = sum_k G_k (tide_mid[k-1] - tide_mid[k-2]): the final g error's
     response to each step's tide change (the recursion of :func:`_tide_errors` run backward once,
     P_K = S B_K, P_k = P_(k+1) B_k, B_k = (I - K_k H) Phi_k, G_k = P_k[:, g])."""
-    K = len(run.gains)
-    segs, sch = float_segments(m)
-    seq = sch.segments(K)
-    names = list(m.state_names)
-    ig = [names.index(f"g{i}") for i in (1, 2, 3)]
-    n = len(names)
+    K, segs, seq, n, ig = _steps(m, run)
     P = np.eye(n)[ig]
     G = np.empty((K, 3, 3))
     for k in range(K, 0, -1):
