@@ -285,6 +285,10 @@ def sigma_figure(latitude=45.0, sigma_q=0.1, grade="paper", h=20.0, hours=24.0, 
     keep = np.unique(np.rint(np.logspace(0, np.log10(steps), LIVE_POINTS)).astype(int)) if steps > 1 else [1]
     keep = np.r_[0, keep]
     fig = ga.figures.fig_sigmas(t[keep], sigma[keep], names, "g", exp)
+    # the paper figure's three-line caption does not fit an explorer's width: one short line (the
+    # figure's layout engine keeps the mGal axis label inside)
+    fig.axes[0].set_title(f"σ(g_i): φ = {latitude:g}°, h = {h:g} s, σq = {sigma_q:g} m\n{grade} sensors, {variant}",
+                          fontsize=9)
     if failed is not None and failed <= steps:
         # a noise-free GNSS (sigma_q = 0) makes S singular to float64 within a few cycles
         # (measured: cycle 2 with the paper's sensors): the curves end there, and the figure
@@ -328,10 +332,12 @@ def live_sigma_explorer() -> LiveExplorer:
         W = optional_import("ipywidgets", "the live explorers")
         return {"latitude": W.FloatSlider(45, min=-90, max=90, step=5, description="φ [deg]"),
                 "sigma_q": W.FloatLogSlider(0.1, base=10, min=-3, max=1, description="σq [m]"),
-                "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors"),
+                "grade": W.Dropdown(options=grade_options(), value="paper", description="sensors",
+                                    style={"description_width": "initial"}, layout=W.Layout(width="max-content")),
                 "h": W.FloatSlider(20, min=10, max=100, step=5, description="h [s]"),
                 "hours": W.FloatSlider(24, min=1, max=48, step=1, description="T [h]"),
-                "variant": W.Dropdown(options=list(ga.VARIANTS), value="paper", description="variant")}
+                "variant": W.Dropdown(options=list(ga.VARIANTS), value="paper", description="variant",
+                                      style={"description_width": "initial"}, layout=W.Layout(width="max-content"))}
     return LiveExplorer(sigma_figure, controls)
 
 
