@@ -76,7 +76,7 @@ def test_simulator_normal_field_error_free_and_both_forms():
 
 def test_normal_field_bad_input():
     with pytest.raises(ValueError, match="latitude"):
-        normal_field(90.0)
+        normal_field(90.5)                       # the poles themselves are valid (issue #23)
     with pytest.raises(ValueError, match="height"):
         normal_field(45.0, -1e5)
 

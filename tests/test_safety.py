@@ -145,4 +145,5 @@ def test_limits_that_slipped():
     pytest.importorskip("boule")
     from gravalign.gravity import normal_field
     a, b = normal_field(89.999), normal_field(90.0)
-    assert np.allclose(a.G0, b.G0, rtol=1e-6) and np.all(np.isfinite(b.Gamma))
+    # continuous: 0.001 deg from the pole, G0 differs by its horizontal part, ~6e-7 m/s^2
+    assert np.allclose(a.G0, b.G0, rtol=0, atol=1e-6) and np.all(np.isfinite(b.Gamma))
