@@ -26,7 +26,8 @@ name               what                                                        u
 ``azimuth``        white sigma of the azimuth reference (``azimuth:``)         rad
 ``azimuth_tie``    its frame tie                                               rad
 ``accel_scale``    accelerometer scale factors (random constants)              --
-``gyro_scale``     gyro scale factors                                          --
+``gyro_scale``     gyro scale factors (Earth rate; turns too unless below)     --
+``turn_scale``     gyro scale factors at turn rates (the turn jumps)           --
 ``arw``            gyro angle random walk                                      rad/sqrt(s)
 ``gnss_markov``    Gauss-Markov GNSS position error sigma (tau kept)           m
 ``gnss_velocity``  white GNSS velocity noise on J^p                            m/s
@@ -72,7 +73,8 @@ ERROR_SOURCES = {
     "azimuth": ("azimuth reference, white sigma per sample", "rad"),
     "azimuth_tie": ("azimuth reference frame tie", "rad"),
     "accel_scale": ("accelerometer scale factors", "1"),
-    "gyro_scale": ("gyro scale factors", "1"),
+    "gyro_scale": ("gyro scale factors (at the Earth rate; at turn rates too unless turn_scale)", "1"),
+    "turn_scale": ("gyro scale factors at turn rates (the turn jumps)", "1"),
     "arw": ("gyro angle random walk", "rad/sqrt(s)"),
     "gnss_markov": ("Gauss-Markov GNSS position error sigma", "m"),
     "gnss_velocity": ("white GNSS velocity noise on J^p", "m/s"),
@@ -82,11 +84,11 @@ _AID_FIELDS = {"reference": ("attitude", "sigma"), "tie": ("attitude", "bias"), 
                "markov": ("attitude", "markov"), "azimuth": ("azimuth", "sigma"),
                "azimuth_tie": ("azimuth", "bias")}
 #: source -> ImuErrors field
-_IMU_FIELDS = {"accel_scale": "accel_scale", "gyro_scale": "gyro_scale", "arw": "arw",
+_IMU_FIELDS = {"accel_scale": "accel_scale", "gyro_scale": "gyro_scale", "turn_scale": "turn_scale", "arw": "arw",
                "gnss_markov": "gnss_sigma", "gnss_velocity": "gnss_velocity"}
 #: the largest value each source's field accepts (a scaled source is clipped there)
 _UPPER = {"gyro": 1e-2, "accelerometer": 1.0, "gnss": 1e3, "reference": 1.0, "tie": 1.0, "mount": 1.0,
-          "markov": 1.0, "azimuth": 1.0, "azimuth_tie": 1.0, "accel_scale": 1e-2, "gyro_scale": 1e-2,
+          "markov": 1.0, "azimuth": 1.0, "azimuth_tie": 1.0, "accel_scale": 1e-2, "gyro_scale": 1e-2, "turn_scale": 1e-2,
           "arw": 1e-3, "gnss_markov": 1e3, "gnss_velocity": 1e3}
 _LOWER = {"reference": 1e-12, "azimuth": 1e-12}     # white aid sigmas stay > 0
 
@@ -269,7 +271,8 @@ class Case:
             ch = {attr: sc(name, getattr(a, attr)) for name, (kind, attr) in _AID_FIELDS.items()
                   if kind == a.kind and name in factors}
             aids.append(replace(a, **ch) if ch else a)
-        imu_ch = {attr: sc(name, getattr(self.imu, attr)) for name, attr in _IMU_FIELDS.items() if name in factors}
+        imu_ch = {attr: sc(name, getattr(self.imu, attr)) for name, attr in _IMU_FIELDS.items()
+                  if name in factors and getattr(self.imu, attr) is not None}
         imu = replace(self.imu, **imu_ch) if imu_ch else self.imu
         return self.replace(exp=exp, aids=tuple(aids), imu=imu)
 

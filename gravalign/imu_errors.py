@@ -25,7 +25,11 @@ instrument axes where it belongs, turning with the IMU (orientation M, instrumen
 ``turn_jumps``   the attitude jump of a finite turn: a turn through angle theta about the
                  instrument axis n, read by gyros with scale factor S^g, leaves the attitude
                  error ``delta beta = theta M diag(S^g) n`` (ox), applied at each turn of a
-                 rotation schedule (and to dq, dp as an impulse of v: Q, P times delta beta).
+                 rotation schedule (and to dq, dp as an impulse of v: Q, P times delta beta);
+``turn_scale``   the gyros' scale factor at turn rates, apart from the one at the Earth rate
+                 (a gyro's scale factor depends on the rate: 1e-4 rad/s and ~1 rad/s lie in other
+                 ranges): random constants ``st1..3`` that only the turn jumps use, while
+                 ``gyro_scale`` (``sg``) acts on the Earth rate; None (default): one factor serves both.
 
 The turn from orientation M_i to M_j (:func:`turn_between`) is the rotation M_j M_i^T about an
 ox axis n: a quarter turn by +90 deg about the axis of its antisymmetric part, a half turn by
@@ -60,7 +64,7 @@ __all__ = [
     "turn_between",
 ]
 
-IMU_STATE_GROUPS = ("sa", "sg", "cq")           #: groups of the states this module adds
+IMU_STATE_GROUPS = ("sa", "sg", "st", "cq")     #: groups of the states this module adds
 _SF_UNITS = {"ppm": PPM, "": 1.0}
 _ARW_UNITS = {"deg/rth": DEG_PER_RTH, "rad/rts": 1.0}
 _TIME_UNITS = {"s": 1.0, "min": 60.0, "h": 3600.0}
@@ -86,7 +90,11 @@ class ImuErrors:
     gnss_velocity : float
         White noise of J^p per sample and axis, m/s, [0, 1e3] (0: the fixed-base assumption).
     turn_jumps : bool
-        Apply the attitude jump theta S^g at each turn of a schedule (needs gyro_scale > 0).
+        Apply the attitude jump theta S^g at each turn of a schedule (needs gyro_scale > 0, or
+        turn_scale > 0).
+    turn_scale : float or None
+        Sigma of the gyros' scale factor at turn rates, apart from the Earth-rate one, [0, 1e-2];
+        None: the Earth-rate factor ``gyro_scale`` serves the turns too.
     """
 
     accel_scale: float = 0.0
@@ -96,8 +104,11 @@ class ImuErrors:
     gnss_tau: float = 3600.0
     gnss_velocity: float = 0.0
     turn_jumps: bool = True
+    turn_scale: float | None = None
 
     def __post_init__(self) -> None:
+        if self.turn_scale is not None:
+            object.__setattr__(self, "turn_scale", check_range("turn_scale", self.turn_scale, 0.0, 1e-2))
         for name, lo, hi in (("accel_scale", 0.0, 1e-2), ("gyro_scale", 0.0, 1e-2), ("arw", 0.0, 1e-3),
                              ("gnss_sigma", 0.0, 1e3), ("gnss_tau", 1.0, 1e9), ("gnss_velocity", 0.0, 1e3)):
             object.__setattr__(self, name, check_range(name, getattr(self, name), lo, hi))
@@ -107,13 +118,20 @@ class ImuErrors:
     @property
     def any(self) -> bool:
         """True if any error source is on."""
-        return bool(self.accel_scale or self.gyro_scale or self.arw or self.gnss_sigma or self.gnss_velocity)
+        return bool(self.accel_scale or self.gyro_scale or self.arw or self.gnss_sigma or self.gnss_velocity
+                    or self.turn_scale)
+
+    @property
+    def turn_factor(self) -> float:
+        """Sigma of the scale factor the turn jumps use (``turn_scale``, else ``gyro_scale``)."""
+        return self.gyro_scale if self.turn_scale is None else self.turn_scale
 
     @property
     def state_names(self) -> tuple:
         """Names of the states it adds, in order (sa, sg, cq; each group only when on)."""
         out = []
-        for grp, on in (("sa", self.accel_scale), ("sg", self.gyro_scale), ("cq", self.gnss_sigma)):
+        for grp, on in (("sa", self.accel_scale), ("sg", self.gyro_scale), ("st", self.turn_scale),
+                        ("cq", self.gnss_sigma)):
             if on:
                 out += [f"{grp}{i}" for i in (1, 2, 3)]
         return tuple(out)
@@ -127,7 +145,7 @@ class ImuErrors:
     @property
     def sigmas(self) -> dict:
         """State name -> prior sigma (SI; the stationary sigma for cq)."""
-        s = {"sa": self.accel_scale, "sg": self.gyro_scale, "cq": self.gnss_sigma}
+        s = {"sa": self.accel_scale, "sg": self.gyro_scale, "st": self.turn_scale or 0.0, "cq": self.gnss_sigma}
         return {nm: s[nm[:-1]] for nm in self.state_names}
 
     @property
@@ -135,7 +153,10 @@ class ImuErrors:
         """Its options in the command-line grammar (empty when nothing is on)."""
         parts = []
         if self.accel_scale or self.gyro_scale:
-            parts.append(f"--scale-factor accel={self.accel_scale / PPM:g}ppm,gyro={self.gyro_scale / PPM:g}ppm")
+            parts.append(f"--scale-factor accel={self.accel_scale / PPM:g}ppm,gyro={self.gyro_scale / PPM:g}ppm"
+                         + (f",turn={self.turn_scale / PPM:g}ppm" if self.turn_scale is not None else ""))
+        elif self.turn_scale is not None:
+            parts.append(f"--scale-factor turn={self.turn_scale / PPM:g}ppm")
         if self.arw:
             parts.append(f"--arw {self.arw / DEG_PER_RTH:g}deg/rth")
         if self.gnss_sigma:
@@ -154,7 +175,8 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
     Parameters
     ----------
     scale_factor : str, optional
-        ``accel=1ppm,gyro=1ppm`` (either may be left out; unit ppm, or none: a plain fraction).
+        ``accel=1ppm,gyro=1ppm[,turn=2ppm]`` (any may be left out; unit ppm, or none: a plain
+        fraction; ``turn=``: a scale factor of the turns apart from the Earth-rate one).
     arw : str, optional
         ``0.001deg/rth`` (deg per sqrt(hour)) or ``1e-6rad/rts`` (rad per sqrt(second)).
     gnss_markov : str, optional
@@ -176,10 +198,11 @@ def parse_imu(scale_factor: str | None = None, arw: str | None = None, gnss_mark
     kw = {"turn_jumps": turn_jumps}
     if scale_factor:
         for part in filter(None, (p.strip() for p in str(scale_factor).split(","))):
-            m = re.fullmatch(r"(accel|gyro)=" + _NUM + r"(ppm)?", part)
+            m = re.fullmatch(r"(accel|gyro|turn)=" + _NUM + r"(ppm)?", part)
             if not m:
-                raise ValueError(f"scale_factor (--scale-factor) must be 'accel=Xppm,gyro=Yppm' (X, Y >= 0), got {part!r}")
-            key = "accel_scale" if m.group(1) == "accel" else "gyro_scale"
+                raise ValueError(f"scale_factor (--scale-factor) must be 'accel=Xppm,gyro=Yppm[,turn=Zppm]' (X, Y, Z >= 0), "
+                                 f"got {part!r}")
+            key = {"accel": "accel_scale", "gyro": "gyro_scale", "turn": "turn_scale"}[m.group(1)]
             if key in kw:
                 raise ValueError(f"scale-factor gives {m.group(1)!r} twice")
             kw[key] = float(m.group(2)) * _SF_UNITS[m.group(3) or ""]
@@ -371,6 +394,8 @@ class ImuTruth:
         m/s: white noise subtracted from J^p.
     turn_jumps : bool
         Apply the turn jumps (gyro scale factors times the turn angle).
+    turn_scale : (3,) tuple or None
+        The scale factors of the turns apart from the Earth-rate ones (None: ``gyro_scale``).
     seed : int
         Seed of the ARW, Gauss-Markov and velocity noises.
     gnss_b0 : 3-tuple or None
@@ -386,6 +411,7 @@ class ImuTruth:
     turn_jumps: bool = True
     seed: int = 0
     gnss_b0: tuple | None = None
+    turn_scale: tuple | None = None
 
 
 def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:
@@ -409,5 +435,8 @@ def draw_truth(imu: ImuErrors, seed: int) -> ImuTruth:
     rng = np.random.default_rng(seed)
     sa = tuple(float(x) for x in imu.accel_scale * rng.standard_normal(3))
     sg = tuple(float(x) for x in imu.gyro_scale * rng.standard_normal(3))
+    st = None
+    if imu.turn_scale is not None:            # drawn after the others: their draws stay as they were
+        st = tuple(float(x) for x in imu.turn_scale * rng.standard_normal(3))
     return ImuTruth(accel_scale=sa, gyro_scale=sg, arw=imu.arw, gnss_sigma=imu.gnss_sigma, gnss_tau=imu.gnss_tau,
-                    gnss_velocity=imu.gnss_velocity, turn_jumps=imu.turn_jumps, seed=int(seed) + 1)
+                    gnss_velocity=imu.gnss_velocity, turn_jumps=imu.turn_jumps, seed=int(seed) + 1, turn_scale=st)

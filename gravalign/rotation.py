@@ -214,19 +214,21 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     c = rot.steps_per_dwell(exp.h)
     models = tuple(discrete_model(exp, precision, aids=aids, orientation=M, **options) for M in rot.matrices)
     imu = options.get("imu")
-    if imu is not None and imu.gyro_scale and imu.turn_jumps:   # finite turns: attitude jumps (imu_errors)
+    if imu is not None and imu.turn_factor and imu.turn_jumps:  # finite turns: attitude jumps (imu_errors)
         return turn_schedule(models, rot.matrices, c)
     return ModelSchedule(models, (c,) * len(models))
 
 
 # ------------------------------------------------ turns of a real IMU: the attitude jump of each turn
 def _jump_matrix(model, jump, prec):
-    """I + J: the state jump of a turn, J acting on the sg columns (module docstring)."""
+    """I + J: the state jump of a turn, J acting on the turn's scale-factor columns: ``st`` where
+    the turns have a factor of their own (``ImuErrors.turn_scale``), else ``sg`` (module docstring)."""
     M_prev, n_ox, k = jump
     names = list(model.state_names)
     N = model.n
     T = prec.eye(N)
-    if k == 0 or "sg1" not in names:
+    grp = "st" if "st1" in names else "sg"
+    if k == 0 or f"{grp}1" not in names:
         return T
     Q, P = _gyro_type(prec, model.exp)
     A = prec.array(M_prev)
@@ -234,7 +236,7 @@ def _jump_matrix(model, jump, prec):
     ni = A.T @ prec.array(n_ox)                              # turn axis in instrument axes
     rq, rp, rb = _rows(names, "dq"), _rows(names, "dp"), _rows(names, "beta")
     for j in range(3):
-        c = names.index(f"sg{j + 1}")
+        c = names.index(f"{grp}{j + 1}")
         d = A[:, j] * (ni[j] * theta)                        # delta beta per unit S^g_j, ox
         for rows, vec in ((rq, Q @ d), (rp, P @ d), (rb, d)):
             for i, r in enumerate(rows):

@@ -119,6 +119,35 @@ def test_linear_model_matches_the_nonlinear_simulator_scale_factors_mount_tie_tu
     assert 0.05 < rel[1] / rel[0] < 0.15                    # second order: x0.1 amplitude -> x0.1 relative
 
 
+def test_turn_scale_factors_apart_from_the_earth_rate_ones_against_the_simulator():
+    """ImuErrors(turn_scale=...): the turns' gyro scale factors (states st) apart from the Earth-rate
+    ones (sg).  The linear model matches the simulator turning with its own factors to first order;
+    the one-factor model, given the Earth-rate factors, misses the turn jumps by O(1)."""
+    rot = parse_rotation("z180x180:10min")
+    sep = as_schedule(model_schedule(EXP, rot, [], imu=ImuErrors(gyro_scale=1e-6, turn_scale=1e-6)))
+    one = as_schedule(model_schedule(EXP, rot, [], imu=ImuErrors(gyro_scale=1e-6)))
+    names, names1 = list(sep.state_names), list(one.state_names)
+    assert [n for n in names if n.startswith("st")] == ["st1", "st2", "st3"]
+    K = 90
+    rel = []
+    for a in (1.0, 0.1):
+        sg, st = a * np.array([4e-6, -3e-6, 6e-6]), a * np.array([-5e-6, 7e-6, 2e-6])
+        sim = simulate(EXP, T=K * EXP.h, gravity="computed", orientation=rot,
+                       imu=ImuTruth(gyro_scale=tuple(sg), turn_scale=tuple(st)), gnss_noise=False)
+        x = np.zeros(len(names))
+        x1 = np.zeros(len(names1))
+        for i in range(3):
+            x[names.index(f"sg{i + 1}")], x[names.index(f"st{i + 1}")] = sg[i], st[i]
+            x1[names1.index(f"sg{i + 1}")] = sg[i]
+        Js = sim.J_clean[1:]
+        scale = np.abs(Js).max(axis=0)
+        rel.append(np.max(np.abs(_linear_J(sep, x, K) - Js) / scale))
+        if a == 1.0:
+            assert np.max(np.abs(_linear_J(one, x1, K) - Js) / scale) > 0.3
+    assert rel[0] < 2e-3
+    assert 0.05 < rel[1] / rel[0] < 0.15
+
+
 def test_noise_type_errors_pass_nis_against_the_simulator():
     """ARW, the Gauss-Markov GNSS error and GNSS velocity noise: the filter's innovations on
     simulator data are chi2(m) (mean within 3 sigma of m = 6)."""

@@ -46,6 +46,7 @@ def test_baseline_is_the_solver_check_value(result):
     ("accel_sf", dict(imu=parse_imu("accel=1ppm"))),
     ("gyro_sf", dict(imu=parse_imu("gyro=1ppm"))),
     ("gyro_sf_nojump", dict(imu=parse_imu("gyro=1ppm", turn_jumps=False))),
+    ("gyro_sf_turn", dict(imu=parse_imu("gyro=1ppm,turn=1ppm"))),
     ("mount", dict(aid_extra=":mount=5arcsec")),
     ("tie", dict(aid_extra=":tie=0.1arcsec")),
     ("arw", dict(imu=parse_imu(arw="0.001deg/rth"))),

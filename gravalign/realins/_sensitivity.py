@@ -37,6 +37,8 @@ SENSITIVITY_CASES = (
     ("gyro_sf", "gyro scale factor 1 ppm (turn jumps on)", {"imu": ImuErrors(gyro_scale=1 * PPM)}),
     ("gyro_sf_nojump", "gyro scale factor 1 ppm, no turn jumps",
      {"imu": ImuErrors(gyro_scale=1 * PPM, turn_jumps=False)}),
+    ("gyro_sf_turn", "gyro scale factor 1 ppm, its own 1 ppm at turn rates",
+     {"imu": ImuErrors(gyro_scale=1 * PPM, turn_scale=1 * PPM)}),
     ("mount", "reference mount bias 5″ (turns with the IMU)", {"mount": 5 * ARCSEC}),
     ("tie", "reference frame tie 0.1″ (fixed to the Earth)", {"tie": 0.1 * ARCSEC}),
     ("arw", "gyro ARW 0.001°/√h", {"imu": ImuErrors(arw=0.001 * DEG_PER_RTH)}),

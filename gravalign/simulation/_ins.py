@@ -307,7 +307,7 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         n_ox, kq = turn_between(np.rint(M_prev).astype(int), np.rint(M_next).astype(int))
         if kq == 0:
             return y
-        d = (kq * np.pi / 2) * (M_prev @ (sg * (M_prev.T @ np.array(n_ox, dtype=float))))
+        d = (kq * np.pi / 2) * (M_prev @ (st * (M_prev.T @ np.array(n_ox, dtype=float))))
         C = y[6:].reshape(3, 3)
         Cn = Rotation.from_rotvec(d).as_matrix() @ C
         y = y.copy()
@@ -317,7 +317,9 @@ def simulate(exp: Experiment, T: float, h: float | None = None, *, dq0=(0, 0, 0)
         y[6:] = Cn.ravel()
         return y
 
-    jumps = imu is not None and imu.turn_jumps and np.any(sg) and orientation is not None
+    # the turns' own scale factors where the IMU has them (ImuErrors.turn_scale), else the Earth-rate ones
+    st = sg if imu is None or imu.turn_scale is None else _vec3("imu turn_scale", imu.turn_scale)
+    jumps = imu is not None and imu.turn_jumps and np.any(st) and orientation is not None
     record(0, 0.0, y)
     t = 0.0
     for k in range(1, K + 1):
