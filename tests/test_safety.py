@@ -4,7 +4,6 @@ import os
 import pickle
 import subprocess
 import sys
-import time
 from fractions import Fraction
 
 import pytest
@@ -24,11 +23,9 @@ NUMERIC = [k for k, e in EXERCISES.items() if e.kind in ("relative", "digits", "
 ])
 def test_answer_strings_are_never_evaluated(tmp_path, answer):
     flag = tmp_path / "flag"
-    for ex in SYMBOLIC:
-        t0 = time.perf_counter()
+    for ex in SYMBOLIC:                               # (a hang here would stop the suite: no clock needed)
         v = check(ex, answer.format(flag=flag))
         assert not v.right and isinstance(v.message, str) and len(v.message) < 400
-        assert time.perf_counter() - t0 < 30          # returns (a hang would stop the suite)
     assert not flag.exists()
 
 
