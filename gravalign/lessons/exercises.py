@@ -564,11 +564,8 @@ def _judge(ex: Exercise, answer) -> Verdict:
         if ok:
             return Verdict(ex.id, True, f"{ex.id}: right ({value:.4g}{unit}, within "
                                         f"{100 * ex.tolerance:g} %).", off)
-        m = _matching_mistake(ex, value, float(want))
-        if m is not None:
-            return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g}{unit} -- {m.hint}.", off)
-        return Verdict(ex.id, False, f"{ex.id}: " + wrong(
-            f"{value:.4g}{unit} is {100 * off:+.3g} % off (tolerance {100 * ex.tolerance:g} %)"), off)
+        return _wrong_verdict(ex, value, float(want), unit, off, wrong(
+            f"{value:.4g}{unit} is {100 * off:+.3g} % off (tolerance {100 * ex.tolerance:g} %)"))
     # digits
     off = value - float(want)
     if abs(off) <= ex.tolerance:
@@ -576,11 +573,16 @@ def _judge(ex: Exercise, answer) -> Verdict:
     if value > 0 and abs(math.log10(value) - float(want)) <= ex.tolerance:
         return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g} is mu itself -- the question asks "
                                      f"lg mu = log10(mu).", off)
-    m = _matching_mistake(ex, value, float(want))
+    return _wrong_verdict(ex, value, float(want), "", off, wrong(
+        f"{value:.4g} is {off:+.4g} digits off (tolerance {ex.tolerance:g} digits)"))
+
+
+def _wrong_verdict(ex: Exercise, value: float, want: float, unit: str, off: float, generic: str) -> Verdict:
+    """The verdict of a wrong number: the recorded mistake it matches, named by its hint, or ``generic``."""
+    m = _matching_mistake(ex, value, want)
     if m is not None:
-        return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g} -- {m.hint}.", off)
-    return Verdict(ex.id, False, f"{ex.id}: " + wrong(
-        f"{value:.4g} is {off:+.4g} digits off (tolerance {ex.tolerance:g} digits)"), off)
+        return Verdict(ex.id, False, f"{ex.id}: not right: {value:.4g}{unit} -- {m.hint}.", off)
+    return Verdict(ex.id, False, f"{ex.id}: {generic}", off)
 
 
 def mistake_value(exercise_id: str, name: str) -> float:
