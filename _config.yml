@@ -37,6 +37,7 @@ sphinx:
   extra_extensions: [sphinx.ext.autodoc, sphinx.ext.autosummary, sphinx.ext.napoleon, sphinx-mathjax-offline, sphinx_exercise]
   local_extensions:
     kernel_env: book/_ext         # the chapters' kernels: static-book marker, one BLAS thread
+    parallel_execute: book/_ext   # a cold build executes the uncached chapters on both cores, longest first
     plotly_js: book/_ext          # plotly.min.js on pages with gravalign.explorer figures; GRAVALIGN_STATIC_BOOK=1
     notebook_download: book/_ext  # each chapter as .ipynb in the download menu (jupytext)
     thebe_off: book/_ext          # thebe is off: no sphinx-thebe scripts (they declare a const twice)
@@ -44,6 +45,8 @@ sphinx:
     exercise_numbers: book/_ext   # sphinx-exercise turns numfig on: only the exercises keep their numbers
     instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
   config:
+    # parallel_execute: the heavy chapters first (bench/book_timing.py), so that the last to end is short
+    parallel_execute_first: [book/real_ins, book/studies, book/observability, book/kalman, book/report, book/conditioning]
     html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
     html_css_files: [tables.css]
     math_numfig: false            # equations keep their own numbers when sphinx-exercise turns numfig on
