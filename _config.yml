@@ -43,6 +43,8 @@ sphinx:
     page_hygiene: book/_ext       # drops a duplicated inline script, unused fontawesome.js, dead widget state
     exercise_numbers: book/_ext   # sphinx-exercise turns numfig on: only the exercises keep their numbers
     instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
+    reexported_docs: book/_ext    # a package's re-exported constants on the API page, from their #: comments
+    plain_attribute_docs: book/_ext  # constants' and properties' docstrings as written (no napoleon "type: text")
   config:
     html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
     html_css_files: [tables.css]
