@@ -117,7 +117,7 @@ class Prior:
     def scaled(self, factor: float) -> Prior:
         """The same prior with the initial-condition sigmas dq, dp, beta, g times ``factor``
         (the analyst's free choices; v, f, the sensor model, kept): what
-        :mod:`gravalign.prior_limits` compares against.
+        :func:`gravalign.kalman.prior_limits` compares against.
 
         Parameters
         ----------

@@ -36,6 +36,7 @@ __all__ = [
 
 #: what one run may ask of this machine (2 cores, 24 GiB): refused above, with the estimate
 MEMORY_LIMIT_BYTES = 8 * 2**30
+#: the time one run may take on this machine, s: refused above, with the estimate
 TIME_LIMIT_SECONDS = 3600.0
 
 #: the time limit in force (None: :data:`TIME_LIMIT_SECONDS`) and the sentence a refusal by time
@@ -241,7 +242,7 @@ def estimate_run(n: int, m: int, steps: int, form: str, keep: bool) -> tuple[flo
     """Estimated time (s) and peak memory (bytes) of :func:`~gravalign.kalman.covariance_run`.
 
     Time: the per-step cost of the form measured on this machine once per process
-    (:func:`_calibrate`, the paper's 18-state model) plus its set-up, scaled as (n/18)^3 (float64 forms: at
+    (:func:`!_calibrate`, the paper's 18-state model) plus its set-up, scaled as (n/18)^3 (float64 forms: at
     least 0.3 of it, the per-step overhead) and for the Arb reference as (1 + digits/100) /
     1.5 from the 50 digits measured.  A run that would exceed the time limit even at the
     fastest per-step cost ever seen is estimated from that floor, without calibrating, so a
@@ -340,7 +341,7 @@ def estimate_pass(Ns, work: int, upto: int | None = None, speed: float | None = 
     upto : int, optional
         Last cycle run (a pass that stops early at a loss of precision).
     speed : float, optional
-        This machine's time over the reference; default: measured now (:func:`_calibrate_gram`).
+        This machine's time over the reference; default: measured now (:func:`!_calibrate_gram`).
 
     Returns
     -------
@@ -360,7 +361,7 @@ def estimate_pass(Ns, work: int, upto: int | None = None, speed: float | None = 
 
 def estimate_cost(Ns, dps: int) -> float:
     """Estimated time, s, of :func:`~gravalign.conditioning.condition_curve`: the Arb update's
-    cost model scaled to this machine by a short measured pass (:func:`_calibrate_gram`), a
+    cost model scaled to this machine by a short measured pass (:func:`!_calibrate_gram`), a
     first pass at ``2 dps + 20`` digits and, when the largest N is beyond the cycles those
     digits reach (the balls lose up to 3 digits per 1000 cycles), the first pass up to there
     plus the restart at the digits the run will ask for (1.5 x the loss + 20).  A run over the
@@ -479,7 +480,7 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
 def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
     """Estimated time (s) and memory (bytes) of :func:`~gravalign.observability.gramian_observability`.
 
-    The reference cost (the machine of :func:`_calibrate_gram` at speed 1; 18 states, measured
+    The reference cost (the machine of :func:`!_calibrate_gram` at speed 1; 18 states, measured
     at 120 and 320 working digits): one orientation of one period (two Arb products of the
     108 x 18 Krylov block, one 18 x 18 step) 20 ms x (work/120)^0.7, plus 1.45 s x
     (work/120)^0.4 for the set-up and the 18 x 18 mpmath eigen-decomposition; times this

@@ -163,7 +163,7 @@ class Case:
     Parameters
     ----------
     exp : Experiment
-        Site, sensors of eq. (6), white GNSS of eq. (4), step h (default :meth:`Experiment.paper`).
+        Site, sensors of eq. (6), white GNSS of eq. (4), step h (default :meth:`gravalign.Experiment.paper`).
     variant : str
         Model variant (default ``"derived-gradient"``, the realisable model; ``exp.variant`` is
         not used).

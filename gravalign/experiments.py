@@ -111,13 +111,13 @@ def run_experiment(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     hours : float
         Horizon T, h (> 0, at least one step).
     seed : int
         Seed of the realisation.
     prior : Prior, optional
-        Initial sigmas (default :class:`Prior`).
+        Initial sigmas (default :class:`~gravalign.Prior`).
     form : str
         Float64 filter form (gains are needed).
     truth : {"linear", "nonlinear"}

@@ -113,7 +113,7 @@ def start_method() -> str:
     Returns
     -------
     str
-        A :mod:`multiprocessing` start method.
+        A :mod:`!multiprocessing` start method.
     """
     import sys
 

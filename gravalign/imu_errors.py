@@ -38,8 +38,9 @@ always the same way about the vertical (a carousel: delta beta3 = +pi S^g_3 per 
 and ``z180x180`` turns by 180 deg about up, north, up, north.
 
 :func:`extend_model` appends the states to a :class:`~gravalign.ContinuousModel`;
-:func:`turn_schedule` builds the schedule with the jumps (:class:`TurnStep`, the last step of
-each dwell); :func:`gravalign.aids.aided_prior` (``imu=``) gives the new states their sigmas;
+:func:`~gravalign.rotation.turn_schedule` builds the schedule with the jumps
+(:class:`~gravalign.rotation.TurnStep`, the last step of each dwell); :func:`gravalign.aids.aided_prior`
+(``imu=``) gives the new states their sigmas;
 :class:`ImuTruth` and :func:`draw_truth` are the simulator's side
 (:func:`gravalign.simulation.simulate`, ``imu=``).
 """

@@ -45,6 +45,7 @@ __all__ = [
     "turn_schedule",
 ]
 
+#: the indexing schedules (the module docstring: their orientations)
 ROTATION_KINDS = ("none", "z180", "z90", "z180x180")
 ROTATION_GRAMMAR = (
     "'KIND:DWELL' with KIND one of z180, z90, z180x180 and DWELL a positive number "
@@ -217,7 +218,7 @@ def model_schedule(exp, rotation=None, aids=(), precision=None, **options):
     exp : Experiment
         Site, sensors, step h.
     rotation : RotationSchedule, spec string or None
-        None or kind "none": the constant model (a :class:`DiscreteModel`).
+        None or kind "none": the constant model (a :class:`~gravalign.DiscreteModel`).
     aids : sequence of Aid or specs
         Attitude / azimuth aids.
     precision : Precision or int, optional
@@ -281,7 +282,7 @@ class TurnStep(DiscreteModel):
     after : ContinuousModel
         The model of the orientation after the turn (its H, R, E are used).
     jump : tuple
-        (M_prev, n_ox, quarter turns) of :func:`turn_between`.
+        (M_prev, n_ox, quarter turns) of :func:`~gravalign.imu_errors.turn_between`.
     """
 
     after: object = None

@@ -143,7 +143,7 @@ def latitude_sweep(
     latitudes : iterable of float
         deg.
     base : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     executor : Executor, optional
         Maps the points (default: serially).
     **kw
@@ -167,7 +167,7 @@ def grade_sweep(grades=None, base: Experiment | None = None, executor: Executor 
     grades : dict, optional
         Grade name -> ``dict(sig_v=..., sig_f=...)`` (rad/s, m/s^2); default ``SENSOR_GRADES``.
     base : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     executor : Executor, optional
         Maps the points (default: serially).
     **kw

@@ -5,7 +5,7 @@ Every function returns an :class:`~gravalign.explorers.Explorer` (it displays it
 notebook and in the built book; ``.caption`` says what the grid is).  The grid arguments
 default to the book's grids, sized so that all four explorers take about 40 s on 2 cores;
 tests pass smaller ones.  The Kalman runs behind Figs. 2-4 and 5-7 are shared: each grid point
-is one :func:`gravalign.run_experiment` (square-root filter), computed once per process.
+is one :func:`gravalign.experiments.run_experiment` (square-root filter), computed once per process.
 
 The Kalman explorers (and the grid constants they share with the others) are in
 :mod:`gravalign.explorers`; this module holds the Fig. 1 and observability explorers

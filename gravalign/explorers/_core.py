@@ -274,7 +274,7 @@ def make_explorer(
         ``relayout(point, data) -> dict`` of layout changes at that point, in
         ``Plotly.relayout`` form (e.g. ``{"yaxis.range": [a, b]}``).
     executor : Executor or "serial", optional
-        Where to compute (default: a pool of :func:`workers` processes; serial when that is 1
+        Where to compute (default: a pool of :func:`~gravalign.gridmap.workers` processes; serial when that is 1
         or the grid has fewer than 4 points; ``"serial"``: in this process, e.g. for a lookup
         of cached data).
 

@@ -1,6 +1,6 @@
 """The Kalman explorers of Figs. 2-4 and 5-7 (exported by :mod:`gravalign.explorers`).
 
-Each grid point (latitude x sensor grade x variant) is one :func:`gravalign.run_experiment` of
+Each grid point (latitude x sensor grade x variant) is one :func:`gravalign.experiments.run_experiment` of
 the paper's experiment (square-root filter, 24 h, seed 20), computed once per process by
 :func:`kalman_point` and shared by :func:`errors_explorer` and :func:`sigma_explorer`; the state
 group (g, dq, beta) is a further control that only selects columns.  The grid constants and
@@ -48,7 +48,7 @@ def _span(vals) -> str:
 
 # ------------------------------------------------------------------ Kalman (Figs. 2-7)
 def kalman_point(latitude, grade, variant, hours=_HOURS, seed=_SEED):
-    """One grid point of Figs. 2-7: :func:`gravalign.run_experiment` of the paper's experiment.
+    """One grid point of Figs. 2-7: :func:`gravalign.experiments.run_experiment` of the paper's experiment.
 
     Parameters
     ----------

@@ -302,7 +302,7 @@ def study_map_plot(ds, variable: str = "stated_sigma", x: str = "latitude", unit
     Parameters
     ----------
     ds : xarray.Dataset
-        From :func:`gravalign.studies.sweep` (or :func:`gravalign.studies.open_study`).
+        From :func:`gravalign.studies.run_study` (or :func:`gravalign.studies.open_study`).
     variable : str
         A data variable of ``ds``.
     x : str

@@ -226,7 +226,7 @@ def normal_experiment(latitude: float = 45.0, height: float = 0.0, **changes):
     height : float
         m.
     **changes
-        Further :meth:`Experiment.replace` fields.
+        Further :meth:`gravalign.Experiment.replace` fields.
 
     Returns
     -------

@@ -30,7 +30,7 @@ _MODULES = (
 
 
 def check(exercise_id, answer, strict=None):
-    """Check an answer to one of the book's exercises (:func:`gravalign.lessons.exercises.check`).
+    """Check an answer to one of the book's exercises (:func:`!gravalign.lessons.exercises.check`).
 
     Parameters
     ----------
@@ -51,7 +51,7 @@ def check(exercise_id, answer, strict=None):
 
 def solution(exercise_id):
     """The book's solution of an exercise, shown when you ask for it; nothing of it is run
-    (:func:`gravalign.lessons.practice.solution`).
+    (:func:`!gravalign.lessons.practice.solution`).
 
     Parameters
     ----------

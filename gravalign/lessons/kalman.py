@@ -211,7 +211,7 @@ class SecondOrder:
 
 
 def second_order_vertical(result) -> SecondOrder:
-    """Compare the dq3 error of a KalmanResult with nonlinear truth to R ``|beta_h|``^2 / 2.
+    """Compare the dq3 error of a KalmanResult with nonlinear truth to ``R |beta_h|^2 / 2``.
 
     Parameters
     ----------

@@ -60,7 +60,7 @@ def claims(exp: Experiment | None = None) -> list:
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
 
     Returns
     -------

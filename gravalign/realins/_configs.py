@@ -220,7 +220,7 @@ class TableRow:
         Unobservable directions, {state: coefficient}.
     prior_limited : dict
         hour -> (3,) bools, True where sigma(g1..3) is prior-limited
-        (:mod:`gravalign.prior_limits`; empty unless the table was made with ``prior_marks``).
+        (:func:`gravalign.kalman.prior_limits`; empty unless the table was made with ``prior_marks``).
     """
 
     model: str
@@ -393,7 +393,7 @@ def aid_table(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     models : sequence of (label, variant)
         The models (rows).
     configs : sequence of AidConfig, optional
@@ -407,7 +407,7 @@ def aid_table(
     executor : concurrent.futures.Executor, optional
         Maps the cells (a process pool uses every core).
     prior_marks : bool
-        Also mark each sigma(g) as prior-limited or not (:mod:`gravalign.prior_limits`: a second
+        Also mark each sigma(g) as prior-limited or not (:func:`gravalign.kalman.prior_limits`: a second
         run with the initial-condition prior x100 in variance; twice the time).
 
     Returns

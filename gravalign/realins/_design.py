@@ -96,7 +96,7 @@ def design_sweep(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     sigmas_arcsec : sequence of float
         Attitude-reference sigmas, arcsec.
     rotations : sequence of str or None
@@ -153,7 +153,7 @@ def dwell_sweep(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     dwells_min : sequence of float
         Dwells, min.
     kind : str
@@ -211,7 +211,7 @@ def design_grid(
     hours : float
         T, h.
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
 
     Returns
     -------
@@ -278,7 +278,7 @@ def pair_study(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     first, second : str
         State names.
     scale : float, optional
@@ -396,7 +396,7 @@ def plain_answers(
     rotation : str
         Schedule spec of the sweep curve used.
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
 
     Returns
     -------

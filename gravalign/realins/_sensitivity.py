@@ -53,6 +53,7 @@ SENSITIVITY_CASES = (
     ("gnss_velocity", "GNSS velocity noise 0.01 m/s", {"imu": ImuErrors(gnss_velocity=0.01)}),
     ("wgs84", "WGS-84 site (radius, GM, ω of the ellipsoid)", {"wgs84": True}),
 )
+#: the keys of :data:`SENSITIVITY_CASES`, in order
 SENSITIVITY_KEYS = tuple(k for k, _, _ in SENSITIVITY_CASES)
 
 
@@ -239,7 +240,7 @@ def sensitivity(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper` (its sensors, 45 deg, h = 20 s).
+        Default :meth:`gravalign.Experiment.paper` (its sensors, 45 deg, h = 20 s).
     rotation : str or None
         Indexing schedule of the design.
     variant : str

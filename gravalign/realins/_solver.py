@@ -244,7 +244,7 @@ def solve_attitude_sigma(
     Parameters
     ----------
     exp : Experiment, optional
-        Site, sensors, step h (default :meth:`Experiment.paper`); with ``case``, not used.
+        Site, sensors, step h (default :meth:`gravalign.Experiment.paper`); with ``case``, not used.
     variant : str
         Model variant (default ``"derived-gradient"``, as the command line's ``design``).
     rotation : str, RotationSchedule or None

@@ -74,7 +74,7 @@ def tide_effect(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`; its latitude is the site's.
+        Default :meth:`gravalign.Experiment.paper`; its latitude is the site's.
     variant : str
         Model variant.
     rotation : str or None
@@ -171,7 +171,7 @@ def _tide_final_operator(m, run) -> np.ndarray:
 
 
 def _final_error(G, tide_mid) -> np.ndarray:
-    """The final error of g (3,) for a tide at the midpoints, through :func:`_tide_final_operator`."""
+    """The final error of g (3,) for a tide at the midpoints, through :func:`!_tide_final_operator`."""
     dD = np.diff(np.vstack([np.zeros(3), tide_mid]), axis=0)
     return tide_mid[-1] - np.einsum("kij,kj->i", G, dD)
 
@@ -210,7 +210,7 @@ class TideYear:
 
 def _year_run(exp, variant, rotation, aids, hours, longitude, year, starts):
     """The shared set-up of :func:`tide_year` and :func:`tide_residual_year`, checked: (exp, the
-    model, the covariance run, its backward operator G (:func:`_tide_final_operator`), the start
+    model, the covariance run, its backward operator G (:func:`!_tide_final_operator`), the start
     dates, the setup dict).
     """
     from gravalign.validation import check_count
@@ -484,7 +484,7 @@ def _year_lines(exp, longitude, year, frame):
 
 
 def _k1(cs, days, lag=0.0):
-    """K1 (K, 3) at ``days`` from the fit (c, s) of :func:`_year_lines`, lagged ``lag`` rad, m/s^2."""
+    """K1 (K, 3) at ``days`` from the fit (c, s) of :func:`!_year_lines`, lagged ``lag`` rad, m/s^2."""
     wt = np.radians(K1_DEG_PER_HOUR * 24.0) * np.asarray(days)[:, None] - lag
     return np.cos(wt) * cs[0] + np.sin(wt) * cs[1]
 
@@ -521,12 +521,12 @@ def tide_residual_year(
 
     The INS that subtracts a model sees truth - model.  The filter is linear, so the residual
     bias is its response to that difference, through the same backward operator as
-    :func:`tide_year` (:func:`_tide_final_operator`, computed once).  The cases, each alone:
+    :func:`tide_year` (:func:`!_tide_final_operator`, computed once).  The cases, each alone:
 
     * ``love``: the model's single (h, k) against the real Earth's per band (:data:`LOVE_BANDS`):
       truth - model = sum over the bands b of E_b B_b, E_b = diag(eh, eh, ev) the relative factor
-      errors, the bands those of :func:`_orders` with K1 split off the diurnal band
-      (:func:`_year_lines`); the terdiurnal band (degree 3) nominal: the model's degree-2 factors on
+      errors, the bands those of :func:`!_orders` with K1 split off the diurnal band
+      (:func:`!_year_lines`); the terdiurnal band (degree 3) nominal: the model's degree-2 factors on
       the degree-3 tide (~2 % of the Moon's) err by ~-7 % (Wahr 1981: 1 + 2h3/3 - 4k3/3 = 1.07),
       ~0.1 % of the tide, inside the ``factor`` case;
     * ``factor``: a uniform relative error ``factor`` of every factor: ``factor`` x the tide;

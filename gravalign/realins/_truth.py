@@ -104,7 +104,7 @@ def realisability(
     Parameters
     ----------
     exp : Experiment, optional
-        Default :meth:`Experiment.paper`.
+        Default :meth:`gravalign.Experiment.paper`.
     tau : float
         Flow-map horizon, s.
     variants : sequence of str

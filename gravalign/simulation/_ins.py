@@ -69,6 +69,8 @@ from gravalign.imu_errors import ImuTruth, turn_between
 from gravalign.simulation._sensor_errors import SensorErrors, _vec3
 from gravalign.validation import check_choice, check_finite, check_flag, check_positive, check_seed
 
+#: what the simulated INS uses for its gravity (the module docstring: the field at the true position,
+#: at its computed position, or a fixed vector)
 GRAVITY_MODES = ("true-position", "computed", "constant")
 #: the model variant whose linearisation each gravity mode should reproduce
 VARIANT_OF_GRAVITY = {"true-position": "derived", "computed": "derived-gradient", "constant": "derived-tilt"}

@@ -295,7 +295,7 @@ def _is_study_file(path) -> bool:
 
 
 def open_study(path):
-    """A study file read back (:func:`xarray.load_dataset`, fully in memory; NetCDF holds data
+    """A study file read back (:func:`!xarray.load_dataset`, fully in memory; NetCDF holds data
     only, nothing in it is executed).
     """
     import xarray as xr
