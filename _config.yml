@@ -53,6 +53,20 @@ sphinx:
     html_context:
       default_mode: auto          # pydata-sphinx-theme's documented setting: light/dark as the reader's system
     nb_ipywidgets_js: {}          # no require.js / widgets-manager CDN scripts (live widgets are notebook-only)
+    # every cross-reference must resolve (#26): the README's `-W` build fails on a broken one
+    nitpicky: true
+    # ... but the words of numpydoc type phrases are not references: napoleon (napoleon_use_param)
+    # hands "array of shape (n, n), optional" or '{"sqrt", "joseph"}' to Sphinx as a type, which
+    # makes each word group a py:class reference ("array", "n", "optional", '{"sqrt"'), and the
+    # outside classes (numpy.ndarray, concurrent.futures.Executor, xarray.Dataset) resolve nowhere
+    # offline (no intersphinx: nothing is downloaded at build time). Ignored, py:class only: a
+    # target starting neither with a capital letter nor with "gravalign"; a shape's symbol (K, K+1);
+    # the bare words the type phrases use for the stdlib's Executor and for True / False. A class of
+    # the package, gravalign.X or X capitalised, still has to resolve (tests/test_docs_config.py).
+    nitpick_ignore_regex:
+      - [py:class, '(?!gravalign\b)[^A-Z].*']
+      - [py:class, '[A-Z]( ?[+-] ?\d+)?']
+      - [py:class, 'Executor|True|False']
     autosummary_generate: false
     autodoc_typehints: none
     autodoc_member_order: bysource
