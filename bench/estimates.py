@@ -1,6 +1,7 @@
 """Estimate against measured time of a few runs, on this machine, now (run on demand; asserts nothing).
 
-The estimates (gravalign.budget) are what the refusals and the progress lines use; issue #18
+The estimates (each beside its work: gravalign.kalman.estimate_run, gravalign.conditioning.estimate_cost,
+gravalign.observability.estimate_gramian) are what the refusals and the progress lines use; issue #18
 asks them to agree with measured runs within 2x.  Each row: the estimate (the calibration it
 triggers is timed apart), the measured wall time of the same call, and measured / estimate.
 The last rows (issue #23) are whole commands of the command line, each estimated by the command
@@ -19,9 +20,10 @@ import time
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
 import gravalign as ga  # noqa: E402
-from gravalign import budget, working_digits
-from gravalign.conditioning import condition_curve
-from gravalign.observability import gramian_observability
+from gravalign import working_digits
+from gravalign.conditioning import condition_curve, estimate_cost
+from gravalign.kalman import estimate_run
+from gravalign.observability import estimate_gramian, gramian_observability
 
 
 def row(label, estimate, run):
@@ -101,7 +103,7 @@ def main():
         ratios.append(
             row(
                 f"covariance_run {form} keep={keep} K={steps}",
-                lambda: budget.estimate_run(18, 6, steps, form, keep)[0],
+                lambda: estimate_run(18, 6, steps, form, keep)[0],
                 lambda: ga.kalman.covariance_run(dm, P0, steps, form=form, keep=keep),
             )
         )
@@ -109,7 +111,7 @@ def main():
     ratios.append(
         row(
             "covariance_run sqrt, z90:30min schedule, K=4320",
-            lambda: budget.estimate_run(18, 6, 4320, "sqrt", False)[0],
+            lambda: estimate_run(18, 6, 4320, "sqrt", False)[0],
             lambda: ga.kalman.covariance_run(sched, P0, 4320),
         )
     )
@@ -117,7 +119,7 @@ def main():
         ratios.append(
             row(
                 f"condition_curve N = 2..{Ns[-1]} ({len(Ns)} values), dps 50",
-                lambda: budget.estimate_cost(Ns, 50),
+                lambda: estimate_cost(Ns, 50),
                 lambda: condition_curve(exp, N=Ns),
             )
         )
@@ -126,7 +128,7 @@ def main():
         ratios.append(
             row(
                 f"gramian_observability {rot} periods={periods}",
-                lambda: budget.estimate_gramian(n_or, periods, working_digits(50))[0],
+                lambda: estimate_gramian(n_or, periods, working_digits(50))[0],
                 lambda: gramian_observability(exp, rotation=rot, periods=periods),
             )
         )

@@ -1,12 +1,20 @@
-"""What a run costs and what this machine allows: the limits, the refusal, the estimates.
+"""What this machine allows and how a run is refused: the limits, the refusal, the calibrations.
 
 A run whose estimated time or memory exceeds :data:`TIME_LIMIT_SECONDS` or
 :data:`MEMORY_LIMIT_BYTES` is refused before it starts (:func:`check_budget`), with the
 estimate in the message.  A caller may set another time limit for a block (:func:`time_limit`:
-the command line refuses beyond 10 min unless ``--force``, which lifts the time limit).  The estimates of the
-long computations live here too:
-:func:`estimate_run` (a covariance run of :func:`gravalign.kalman.covariance_run`) and
-:func:`estimate_cost` (a Fig. 1 curve of :func:`gravalign.conditioning.condition_curve`).
+the command line refuses beyond 10 min unless ``--force``, which lifts the time limit).
+
+Each estimate lives beside the work it estimates (the room that owns it declares its cost as
+a function of its sizes): a filter form's in its row of :data:`gravalign.kalman.FORMS`
+(:func:`gravalign.kalman.estimate_run`), Fig. 1's in :mod:`gravalign.conditioning`
+(:func:`~gravalign.conditioning.estimate_cost`), the Gramian's in :mod:`gravalign.observability`
+(:func:`~gravalign.observability.estimate_gramian`), a study's in its row of
+:data:`gravalign.studies.STUDIES`.  This module keeps what they share: the probes those rooms
+register (:func:`register_probe`) and the calibrations made with them once per process
+(:func:`step_calibration`: seconds per filter step; :func:`arb_speed`: this machine's Arb
+speed), and the step counting of a horizon (:func:`steps_for_hours`, :func:`horizon_note`).
+It imports none of those rooms (they import it).
 """
 
 from __future__ import annotations
@@ -14,24 +22,21 @@ from __future__ import annotations
 import contextlib
 import math
 
-from gravalign._precision import working_digits
-from gravalign.validation import LOOP_RANGES, check_count, check_counts, check_digits, check_flag, check_positive
+from gravalign.validation import check_count, check_positive
 
 __all__ = [
+    "ARB_SPEED_FLOOR",
     "MEMORY_LIMIT_BYTES",
     "TIME_LIMIT_SECONDS",
+    "arb_speed",
     "check_budget",
-    "estimate_run",
-    "estimate_cost",
-    "steps_for_hours",
-    "horizon_note",
-    "estimate_gramian",
-    "estimate_pass",
-    "register_probe",
-    "time_limit",
     "current_time_limit",
+    "horizon_note",
+    "register_probe",
+    "step_calibration",
+    "steps_for_hours",
+    "time_limit",
     "time_limit_hint",
-    "estimate_figures",
 ]
 
 #: what one run may ask of this machine (2 cores, 24 GiB): refused above, with the estimate
@@ -156,41 +161,26 @@ def _estimate(name: str, x) -> float:
     return v
 
 
-def _sorted_counts(name: str, Ns, minimum: int = 1):
-    """Cycle counts as a sorted sequence: a range with positive step (its ends checked) or any
-    ordered sequence of integers (each checked).
-    """
-    if isinstance(Ns, range):
-        if Ns.step <= 0 or not len(Ns):
-            raise ValueError(f"{name} must be a non-empty increasing range, got {Ns!r}")
-        check_count(f"{name}[0]", Ns[0], minimum=minimum)
-        return Ns
-    if isinstance(Ns, (list, tuple)) and Ns and set(map(type, Ns)) == {int}:
-        if min(Ns) < minimum:  # plain ints (not bool): one bound check, no per-item call
-            raise ValueError(f"{name} must hold integers >= {minimum}, got {min(Ns)}")
-        return sorted(Ns)
-    out = sorted(check_counts(name, Ns, minimum=minimum))
-    if not out:
-        raise ValueError(f"{name} must hold at least one cycle count, got none")
-    return out
-
-
 def _fmt_seconds(s: float) -> str:
     if not math.isfinite(s) or s > 1e12:
         return "more than 1e12 s"
     return f"{s:.3g} s" if s < 120 else (f"{s / 60:.3g} min" if s < 7200 else f"{s / 3600:.3g} h")
 
 
-#: seconds per step of an 18-state covariance run, measured once per process by :func:`_calibrate`
-#: (keys: ``(form, keep)`` for float64 forms, ``("mp", False)`` for the Arb reference at 50 digits)
+#: what the calibrations measured, once per process (keys: ``(form, keep)`` of a float64 filter
+#: form and ``("mp", False)`` of the Arb reference, by :func:`step_calibration`; ``"gram"``, the
+#: Arb speed of this machine, by :func:`arb_speed`)
 _CALIBRATION: dict = {}
-#: per-step floors, s (the fastest seen on any machine): below these no calibration is needed to refuse
-_FLOOR = {"float": 20e-6, "mp": 0.5e-3}
 _calibrating = False
 #: name -> the short real run a calibration times, registered by the module that owns the work
 #: (``"filter"``: :mod:`gravalign.kalman`; ``"gram"``: :mod:`gravalign.conditioning`), so that this
 #: module needs neither (they import it)
 _PROBES: dict = {}
+#: this machine's Arb time over the idle 2-core reference of the cost models: the fastest ever seen
+#: (an estimate at this speed over the limit is refused at once, without calibrating)
+ARB_SPEED_FLOOR = 0.5
+#: the speed :func:`arb_speed` answers when no ``"gram"`` probe is registered (conservative)
+_ARB_SPEED_UNMEASURED = 2.0
 
 
 def register_probe(name: str, fn) -> None:
@@ -200,7 +190,9 @@ def register_probe(name: str, fn) -> None:
     ----------
     name : {"filter", "gram"}
         ``"filter"``: ``fn(form, steps, keep, progress)`` runs the filter on the paper's 18-state
-        model; ``"gram"``: ``fn(work, Ns) -> seconds`` times the Fig. 1 update at ``work`` digits.
+        model, calling ``progress(k, K)`` as it goes (timed by :func:`step_calibration`);
+        ``"gram"``: ``fn() -> float``, the time of a short Fig. 1 update over its reference cost
+        model (dimensionless; :func:`arb_speed`).
     fn : callable
     """
     if name not in ("filter", "gram"):
@@ -210,25 +202,48 @@ def register_probe(name: str, fn) -> None:
     _PROBES[name] = fn
 
 
-def _calibrate(form: str, keep: bool) -> float:
-    """(seconds per step, seconds of set-up) of ``form`` on this machine, now: one short run of the real filter on
-    the paper's 18-state model (float64 forms: 200 steps; Arb at 50 digits: 10 steps), timed
-    between its progress calls from the first tick to the last so that the set-up does not
-    count (it is returned apart).  Cached per process; 0.1-0.5 s the first time (more on a loaded machine).
+def step_calibration(key, form: str, steps: int, keep: bool) -> tuple[float, float] | None:
+    """(seconds per step, seconds of set-up) of a filter form on this machine, now, or None.
+
+    One short run of the registered ``"filter"`` probe (``form``, ``steps`` cycles, ``keep``),
+    timed between its progress calls from the first tick to the last so that the set-up does
+    not count (it is returned apart).  Cached per process under ``key``; 0.1-0.5 s the first
+    time (more on a loaded machine).  A form's cost (:attr:`gravalign.kalman.Form.cost`) calls
+    this and falls back on its floor model when it answers None.
+
+    Parameters
+    ----------
+    key : hashable
+        What the measurement is cached under (e.g. ``("sqrt", False)``).
+    form : str
+        The form the probe runs.
+    steps : int
+        Cycles of the probe run.
+    keep : bool
+        Whether the probe run keeps gains and covariances.
+
+    Returns
+    -------
+    (float, float) or None
+        Seconds per step and seconds of set-up; None when no ``"filter"`` probe is registered,
+        or while a calibration is under way (the probe's own budget check then uses the floor).
     """
-    global _calibrating
-    key = ("mp", False) if form.startswith("mp") else (form, bool(keep))
     if key in _CALIBRATION:
         return _CALIBRATION[key]
+    if _calibrating or "filter" not in _PROBES:
+        return None
+    return _measure_steps(key, form, steps, keep)
+
+
+def _measure_steps(key, form: str, steps: int, keep: bool) -> tuple[float, float]:
+    global _calibrating
     import time
 
-    run_form = "mp50" if key[0] == "mp" else form
-    steps = 10 if key[0] == "mp" else 200
     ticks = []
     _calibrating = True
     start = time.perf_counter()
     try:
-        _PROBES["filter"](run_form, steps, key[1], lambda k, K: ticks.append((k, time.perf_counter())))
+        _PROBES["filter"](form, steps, keep, lambda k, K: ticks.append((k, time.perf_counter())))
     finally:
         _calibrating = False
     (k0, t0), (k1, t1) = ticks[0], ticks[-1]
@@ -237,161 +252,24 @@ def _calibrate(form: str, keep: bool) -> float:
     return _CALIBRATION[key]
 
 
-def estimate_run(n: int, m: int, steps: int, form: str, keep: bool) -> tuple[float, float]:
-    """Estimated time (s) and peak memory (bytes) of :func:`~gravalign.kalman.covariance_run`.
+def arb_speed() -> float:
+    """The time of Arb work on this machine over the idle 2-core reference of the cost models, now.
 
-    Time: the per-step cost of the form measured on this machine once per process
-    (:func:`_calibrate`, the paper's 18-state model) plus its set-up, scaled as (n/18)^3 (float64 forms: at
-    least 0.3 of it, the per-step overhead) and for the Arb reference as (1 + digits/100) /
-    1.5 from the 50 digits measured.  A run that would exceed the time limit even at the
-    fastest per-step cost ever seen is estimated from that floor, without calibrating, so a
-    refusal answers at once.  Memory: sigma (K+1, n) doubles and the schedule index (K int64),
-    plus with ``keep`` two (n, n) covariances and an (n, m) gain per step.
-
-    Parameters
-    ----------
-    n, m : int
-        States, residuals.
-    steps : int
-        Cycles K.
-    form : str
-        Filter form (``mpNN`` for the reference).
-    keep : bool
-        Whether P-/P+ and the gains are stored.
+    The registered ``"gram"`` probe (:mod:`gravalign.conditioning`: one short Fig. 1 pass at 120
+    working digits) measured once per process (~0.3 s idle, more on a loaded machine), at
+    least :data:`ARB_SPEED_FLOOR`; 2 (conservatively) when no probe is registered.
 
     Returns
     -------
-    (seconds, nbytes) : tuple of float
-    """
-    n = check_count("n", n, minimum=1, maximum=10**5)
-    m = check_count("m", m, minimum=1, maximum=10**5)
-    steps = check_count("steps", steps, minimum=0)
-    if not isinstance(form, str) or not (
-        form in ("sqrt", "joseph", "conventional")
-        or (form.startswith("mp") and (form[2:] == "" or form[2:].isdecimal()))
-    ):
-        raise ValueError(
-            f"form must be a filter form name: 'sqrt', 'joseph', 'conventional' or 'mpNN', got {form!r:.40}"
-        )
-    keep = check_flag("keep", keep)
-    per = (n / 18.0) ** 3
-    mp = isinstance(form, str) and form.startswith("mp")
-    if mp:
-        digits = int(form[2:]) if form[2:].isdecimal() else 50
-        scale = (1 + digits / 100.0) / 1.5 * per
-    else:
-        scale = max(per, 0.3)
-    floor = steps * _FLOOR["mp" if mp else "float"] * scale
-    if (
-        _calibrating
-        or floor > 10 * current_time_limit()
-        or "filter" not in _PROBES
-        or (not mp and form not in ("sqrt", "joseph", "conventional"))
-    ):
-        t = floor * (5.0 if mp else 15.0)  # the constants of the previous estimate, ~100 us / step
-    else:
-        per_step, setup = _calibrate(form, keep)
-        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale  # keep: long runs store 3K arrays
-    b = 8.0 * (steps + 1) * n + 16.0 * steps
-    if keep:
-        b += steps * (8.0 * (2 * n * n + n * m) + 3 * 112)
-    return t, b
-
-
-#: digits the Arb balls of the Gram update lose per cycle (h = 100 s: 2.3 per 1000 measured at
-#: N = 6502; 3 per 1000 is the bound the estimate uses)
-_GRAM_LOSS_PER_CYCLE = 3e-3
-#: speed of this machine against the idle 2-core reference of the cost model below: 0.5 is
-#: the fastest ever seen (used only to refuse at once what no machine would finish in time)
-_GRAM_FLOOR = 0.5
-
-
-def _calibrate_gram() -> float:
-    """The machine's time for the Fig. 1 update, now, over the reference cost model of
-    :func:`estimate_pass` (idle 2 cores: ~6 us per cycle per working digit, ~3 ms + 20 us per
-    digit per evaluation): one short real pass at 120 working digits, 200 cycles with 10
-    evaluations.  Cached per process (~0.3 s idle, more on a loaded machine).
+    float
+        Dimensionless (1: the reference machine; 2: twice as slow).
     """
     if "gram" in _CALIBRATION:
         return _CALIBRATION["gram"]
-
-    work = 120
-    probe = list(range(20, 201, 20))
     if "gram" not in _PROBES:  # nothing registered: the reference machine, conservatively
-        return 2.0
-    measured = _PROBES["gram"](work, probe)
-    _CALIBRATION["gram"] = max(measured / estimate_pass(probe, work, speed=1.0), _GRAM_FLOOR)
+        return _ARB_SPEED_UNMEASURED
+    _CALIBRATION["gram"] = max(_PROBES["gram"](), ARB_SPEED_FLOOR)
     return _CALIBRATION["gram"]
-
-
-def estimate_pass(Ns, work: int, upto: int | None = None, speed: float | None = None) -> float:
-    """Estimated time, s, of one pass of the Fig. 1 Gram update at ``work`` digits over the
-    cycles 1..``upto`` (default ``max(Ns)``), evaluating every N of ``Ns`` on the way.
-
-    The reference cost model (idle 2-core machine): 2e-7 work^2 set-up, 6 us per cycle per
-    working digit, 3 ms + 20 us per digit per evaluation; times ``speed``.
-
-    Parameters
-    ----------
-    Ns : list of int
-        Ascending cycle counts.
-    work : int
-        Working digits.
-    upto : int, optional
-        Last cycle run (a pass that stops early at a loss of precision).
-    speed : float, optional
-        This machine's time over the reference; default: measured now (:func:`_calibrate_gram`).
-
-    Returns
-    -------
-    float
-    """
-    import bisect
-
-    Ns = _sorted_counts("Ns", Ns, minimum=0)
-    work = check_count("work", work, minimum=1, maximum=10**6)
-    if upto is not None:
-        upto = check_count("upto", upto, minimum=0)
-    speed = _calibrate_gram() if speed is None else check_positive("speed", speed)
-    upto = Ns[-1] if upto is None else min(upto, Ns[-1])
-    evals = bisect.bisect_right(Ns, upto)
-    return speed * (2e-7 * work**2 + upto * 6e-6 * work + evals * (3e-3 + 2e-5 * work))
-
-
-def estimate_cost(Ns, dps: int) -> float:
-    """Estimated time, s, of :func:`~gravalign.conditioning.condition_curve`: the Arb update's
-    cost model scaled to this machine by a short measured pass (:func:`_calibrate_gram`), a
-    first pass at ``2 dps + 20`` digits and, when the largest N is beyond the cycles those
-    digits reach (the balls lose up to 3 digits per 1000 cycles), the first pass up to there
-    plus the restart at the digits the run will ask for (1.5 x the loss + 20).  A run over the
-    time limit even on the fastest machine seen is estimated for that, without calibrating.
-
-    Parameters
-    ----------
-    Ns : list of int
-        Ascending.
-    dps : int
-
-    Returns
-    -------
-    float
-        Seconds.
-    """
-    Ns = _sorted_counts("Ns", Ns, minimum=0)
-    dps = check_digits("dps", dps)
-
-    def total(speed):
-        work = working_digits(dps)
-        reach = int((work - 2 * dps - 5) / _GRAM_LOSS_PER_CYCLE)
-        if Ns[-1] <= reach:
-            return estimate_pass(Ns, work, speed=speed)
-        need = int(math.ceil(1.5 * _GRAM_LOSS_PER_CYCLE * Ns[-1])) + 20
-        if work + need > 10**6:  # digits no pass can carry: beyond any limit
-            return math.inf
-        return estimate_pass(Ns, work, upto=reach, speed=speed) + estimate_pass(Ns, work + need, speed=speed)
-
-    floor = total(_GRAM_FLOOR)
-    return floor if floor > current_time_limit() else total(None)
 
 
 #: counts above this are returned capped by :func:`steps_for_hours` (no such run passes the budget)
@@ -474,83 +352,3 @@ def horizon_note(hours, h, steps: int, name: str = "hours") -> str:
         f"horizon rounded up to {steps} steps = {steps * float(h):.10g} s ({name} = {float(hours):g} is "
         f"{T:.10g} s, not a whole number of steps of h = {float(h):g} s)"
     )
-
-
-def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
-    """Estimated time (s) and memory (bytes) of :func:`~gravalign.observability.gramian_observability`.
-
-    The reference cost (the machine of :func:`_calibrate_gram` at speed 1; 18 states, measured
-    at 120 and 320 working digits): one orientation of one period (two Arb products of the
-    108 x 18 Krylov block, one 18 x 18 step) 20 ms x (work/120)^0.7, plus 1.45 s x
-    (work/120)^0.4 for the set-up and the 18 x 18 mpmath eigen-decomposition; times this
-    machine's measured Arb speed (a run over the limit even at the fastest speed seen is
-    estimated at that, without calibrating).  A constant model runs one block whatever
-    ``periods`` says.
-
-    Parameters
-    ----------
-    orientations : int
-        Positions of the indexing schedule (1: constant model).
-    periods : int
-        Periods stacked.
-    work : int
-        Working digits.
-
-    Returns
-    -------
-    (seconds, nbytes) : tuple of float
-    """
-    orientations = check_count("orientations", orientations, minimum=1, maximum=10**3)
-    periods = check_count("periods", periods, *LOOP_RANGES["periods"])
-    work = check_count("work", work, minimum=1, maximum=10**6)
-    loops = orientations * (periods if orientations > 1 else 1)
-    ref = 1.45 * (work / 120.0) ** 0.4 + loops * 20e-3 * (work / 120.0) ** 0.7
-    t = ref * _GRAM_FLOOR
-    if t <= current_time_limit():
-        t = ref * _calibrate_gram()
-    return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations
-
-
-def estimate_figures(hours, N: int, h: float = 20.0, dims: int = 3, extras: bool = True) -> tuple[float, float]:
-    """Estimated time (s) and peak memory (bytes) of :func:`gravalign.figures.write_figures`.
-
-    Made without importing it (matplotlib): the Fig. 1 curve N = 2..``N`` at 50 digits
-    (:func:`estimate_cost`), two kept covariance runs of ``hours`` (:func:`estimate_run`), and
-    what does not depend on them, measured on the reference machine of :func:`estimate_pass`
-    and scaled by this machine's measured speed: 8 s of imports, 3 s to draw and write each
-    figure (PNG and PDF; 7, or 10 with the extras), 100 s for the extra figures' studies
-    (observability near the pole, linearisation check, Schuler loop).  Memory: the kept run and
-    ~4 (K+1, n) arrays of its realisation.  (Measured against the whole command:
-    ``bench/estimates.py --cli``; ``write_figures`` checks a cruder sum against the library's
-    limit itself.)
-
-    Parameters
-    ----------
-    hours : float
-        Kalman horizon, h, > 0.
-    N : int
-        Largest N of Fig. 1, in [2, 100000].
-    h : float
-        Measurement step, s.
-    dims : {2, 3}
-    extras : bool
-        The extra figures too.
-
-    Returns
-    -------
-    (seconds, nbytes) : tuple of float
-    """
-    steps = steps_for_hours(hours, h)
-    N = check_count("N", N, minimum=2, maximum=100_000)
-    if not isinstance(dims, int) or isinstance(dims, bool) or dims not in (2, 3):
-        raise ValueError(f"dims must be 2 or 3, got {dims!r:.40}")
-    extras = check_flag("extras", extras)
-    n = 18 if dims == 3 else 14
-    t_k, b_k = estimate_run(n, 6, steps, "sqrt", True)
-    t = estimate_cost(range(2, N + 1), 50) + 2 * t_k
-    fixed = 8.0 + 3.0 * (10 if extras else 7) + (100.0 if extras else 0.0)
-    nbytes = b_k + 32.0 * (steps + 1) * n
-    floor = t + fixed * _GRAM_FLOOR
-    if floor > current_time_limit():
-        return floor, nbytes
-    return t + fixed * _calibrate_gram(), nbytes

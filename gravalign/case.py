@@ -347,8 +347,8 @@ class Case:
         """Refuse the case before any work when ``runs`` covariance runs of it exceed the limits of
         this machine (:func:`gravalign.budget.check_budget`); the estimated seconds otherwise.
         """
-        from gravalign.budget import check_budget, estimate_run
-        from gravalign.kalman import parse_form
+        from gravalign.budget import check_budget
+        from gravalign.kalman import estimate_run, parse_form
 
         row, _ = parse_form(self.form)
         steps = self.steps

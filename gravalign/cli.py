@@ -30,7 +30,7 @@ from gravalign._params import Experiment
 from gravalign.kalman import FORMS
 from gravalign.units import EARTH_RADIUS, EARTH_RATE
 
-__all__ = ["main", "build_parser", "CLI_TIME_LIMIT_SECONDS"]
+__all__ = ["main", "build_parser", "CLI_TIME_LIMIT_SECONDS", "estimate_figures"]
 
 #: a command estimated beyond this (s, on this machine) is refused unless ``--force`` is given
 #: (the library's own limit, :data:`gravalign.budget.TIME_LIMIT_SECONDS`, is 1 h)
@@ -130,8 +130,8 @@ def _announce(label: str, seconds: float) -> None:
 
 
 def _conditioning(args):
-    from gravalign.budget import check_budget, estimate_cost
-    from gravalign.conditioning import condition_curve, parse_N, spec_range
+    from gravalign.budget import check_budget
+    from gravalign.conditioning import condition_curve, estimate_cost, parse_N, spec_range
     from gravalign.validation import RANGES, check_digits, check_range
 
     exp = experiment_from_args(args)
@@ -239,8 +239,60 @@ def _practice(args):
     return {"files": write_practice(args.out, args.chapter or None)}
 
 
+def estimate_figures(hours, N: int, h: float = 20.0, dims: int = 3, extras: bool = True) -> tuple[float, float]:
+    """Estimated time (s) and peak memory (bytes) of the ``figures`` command
+    (:func:`gravalign.figures.write_figures` in this process).
+
+    Made without importing :mod:`gravalign.figures` (matplotlib), so that a refusal answers at
+    once: the Fig. 1 curve N = 2..``N`` at 50 digits (:func:`gravalign.conditioning.estimate_cost`),
+    two kept covariance runs of ``hours`` (:func:`gravalign.kalman.estimate_run`), and what does
+    not depend on them, measured on the reference machine of
+    :func:`gravalign.conditioning.estimate_pass` and scaled by this machine's measured speed
+    (:func:`gravalign.budget.arb_speed`): 8 s of imports, 3 s to draw and write each figure (PNG
+    and PDF; 7, or 10 with the extras), 100 s for the extra figures' studies (observability near
+    the pole, linearisation check, Schuler loop).  Memory: the kept run and ~4 (K+1, n) arrays of
+    its realisation.  (Measured against the whole command: ``bench/estimates.py --cli``;
+    ``write_figures`` checks a cruder sum against the library's limit itself.)
+
+    Parameters
+    ----------
+    hours : float
+        Kalman horizon, h, > 0.
+    N : int
+        Largest N of Fig. 1, in [2, 100000].
+    h : float
+        Measurement step, s.
+    dims : {2, 3}
+    extras : bool
+        The extra figures too.
+
+    Returns
+    -------
+    (seconds, nbytes) : tuple of float
+    """
+    from gravalign.budget import ARB_SPEED_FLOOR, arb_speed, current_time_limit, steps_for_hours
+    from gravalign.conditioning import estimate_cost
+    from gravalign.kalman import estimate_run
+    from gravalign.validation import check_count, check_flag
+
+    steps = steps_for_hours(hours, h)
+    N = check_count("N", N, minimum=2, maximum=100_000)
+    if not isinstance(dims, int) or isinstance(dims, bool) or dims not in (2, 3):
+        raise ValueError(f"dims must be 2 or 3, got {dims!r:.40}")
+    extras = check_flag("extras", extras)
+    n = 18 if dims == 3 else 14
+    t_k, b_k = estimate_run(n, 6, steps, "sqrt", True)
+    t = estimate_cost(range(2, N + 1), 50) + 2 * t_k
+    fixed = 8.0 + 3.0 * (10 if extras else 7) + (100.0 if extras else 0.0)
+    nbytes = b_k + 32.0 * (steps + 1) * n
+    floor = t + fixed * ARB_SPEED_FLOOR
+    if floor > current_time_limit():
+        return floor, nbytes
+    return t + fixed * arb_speed(), nbytes
+
+
 def _figures(args):
-    from gravalign.budget import check_budget, estimate_figures
+    from gravalign.budget import check_budget
     from gravalign.output import check_output_dir
 
     exp = experiment_from_args(args)

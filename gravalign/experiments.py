@@ -17,8 +17,8 @@ from gravalign._frames import STATE_NAMES_3D, columns, sigma_by_name, state_inde
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
-from gravalign.budget import check_budget, estimate_run, steps_for_hours
-from gravalign.kalman import FilterRun, covariance_run, filter_data, simulate_linear
+from gravalign.budget import check_budget, steps_for_hours
+from gravalign.kalman import FilterRun, covariance_run, estimate_run, filter_data, simulate_linear
 from gravalign.simulation import GRAVITY_MODES, markov_sensor_errors, simulate
 from gravalign.validation import check_choice, check_positive, check_range
 

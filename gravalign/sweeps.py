@@ -22,8 +22,8 @@ import numpy as np
 from gravalign._discretisation import discrete_model
 from gravalign._params import SENSOR_GRADES, Experiment, check_experiment
 from gravalign._prior import Prior
-from gravalign.budget import check_budget, estimate_run, steps_for_hours
-from gravalign.kalman import covariance_run, parse_form
+from gravalign.budget import check_budget, steps_for_hours
+from gravalign.kalman import covariance_run, estimate_run, parse_form
 from gravalign.validation import RANGES, check_choice, check_positive, check_reals
 
 __all__ = ["SweepPoint", "sigma_at_horizon", "sweep", "latitude_sweep", "grade_sweep"]

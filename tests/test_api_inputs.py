@@ -585,7 +585,7 @@ def more_cases(e, dm, P0, run):
         ),
         (
             "estimate_run",
-            budget.estimate_run,
+            kalman.estimate_run,
             dict(n=18, m=6, steps=10, form="sqrt", keep=False),
             {
                 "n": scalars(0, 2.5, 1e300),
@@ -598,7 +598,7 @@ def more_cases(e, dm, P0, run):
         ),
         (
             "estimate_pass",
-            budget.estimate_pass,
+            conditioning.estimate_pass,
             dict(Ns=[2, 3], work=30, speed=1.0),
             {
                 "Ns": {

@@ -12,29 +12,32 @@ import pytest
 
 import gravalign as ga
 from gravalign import budget
-from gravalign.conditioning import condition_curve, spec_range
+from gravalign.conditioning import condition_curve, estimate_cost, spec_range
+from gravalign.kalman import estimate_run
 from gravalign.observability import gramian_observability
 
 
 def test_filter_estimate_is_the_calibrated_cost(monkeypatch):
     monkeypatch.setitem(budget._CALIBRATION, ("sqrt", False), (1e-3, 0.25))
     monkeypatch.setitem(budget._CALIBRATION, ("mp", False), (4e-3, 0.5))
-    assert budget.estimate_run(18, 6, 1000, "sqrt", False)[0] == pytest.approx(1000 * 1e-3 + 0.25)
+    assert estimate_run(18, 6, 1000, "sqrt", False)[0] == pytest.approx(1000 * 1e-3 + 0.25)
     # Arb at 200 digits: (1 + 200/100) / 1.5 = 2 times the 50-digit cost
-    assert budget.estimate_run(18, 6, 100, "mp200", False)[0] == pytest.approx(2 * (100 * 4e-3 + 0.5))
+    assert estimate_run(18, 6, 100, "mp200", False)[0] == pytest.approx(2 * (100 * 4e-3 + 0.5))
 
 
-def test_calibration_is_measured_once_per_process():
-    a = budget._calibrate("joseph", False)
-    assert a is budget._calibrate("joseph", False) and a[0] > 0 and a[1] >= 0
+def test_calibration_is_measured_once_per_process(monkeypatch):
+    monkeypatch.delitem(budget._CALIBRATION, ("joseph", False), raising=False)
+    a = budget.step_calibration(("joseph", False), "joseph", 200, False)
+    assert a is budget.step_calibration(("joseph", False), "joseph", 200, False) and a[0] > 0 and a[1] >= 0
 
 
 def test_runs_no_machine_could_do_are_refused_without_calibrating(monkeypatch):
     def boom(*a):
         raise AssertionError("calibrated for a run that is over the limit at the floor")
 
-    monkeypatch.setattr(budget, "_calibrate", boom)
-    monkeypatch.setattr(budget, "_calibrate_gram", boom)
+    monkeypatch.setattr(budget, "_CALIBRATION", {})  # nothing measured yet: a calibration would run a probe
+    monkeypatch.setitem(budget._PROBES, "filter", boom)
+    monkeypatch.setitem(budget._PROBES, "gram", boom)
     with pytest.raises(ValueError, match="estimated"):
         ga.kalman.covariance_run(ga.discrete_model(ga.Experiment.paper()), np.eye(18), 10**12)
     with pytest.raises(ValueError, match="N up to 1000000"):
@@ -53,9 +56,9 @@ def test_conditioning_estimate_includes_one_restart_and_no_more(monkeypatch):
     reach = int((work - 105) / 3e-3)  # 15 spare digits at 3 per 1000 cycles
     need = int(np.ceil(1.5 * 3e-3 * ns[-1])) + 20
     want = one_pass(ns, work, reach) + one_pass(ns, work + need, ns[-1])
-    assert budget.estimate_cost(ns, 50) == pytest.approx(want, rel=1e-12)
+    assert estimate_cost(ns, 50) == pytest.approx(want, rel=1e-12)
     short = list(range(2, 2001))  # within reach: one pass
-    assert budget.estimate_cost(short, 50) == pytest.approx(one_pass(short, work, 2000), rel=1e-12)
+    assert estimate_cost(short, 50) == pytest.approx(one_pass(short, work, 2000), rel=1e-12)
 
 
 def test_schedule_index_is_o_steps_not_o_period():

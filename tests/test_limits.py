@@ -19,7 +19,8 @@ import pytest
 import gravalign as ga
 import gravalign.cli as cli
 from gravalign import budget
-from gravalign.conditioning import condition_curve
+from gravalign.conditioning import condition_curve, estimate_cost, estimate_pass
+from gravalign.kalman import estimate_run
 
 
 def run_cli(*argv):
@@ -55,9 +56,11 @@ def test_every_long_command_is_refused_beyond_the_limit_with_its_estimate(monkey
 
 
 def test_figures_is_refused_before_matplotlib_is_imported(tmp_path):
+    # 1e5 h: hours of filtering alone, over the 10 min by time on any machine (the message offers
+    # --force), and 119 GiB; at 1e4 h the time estimate is near the limit on a fast machine
     code = (
         "import sys; from gravalign.cli import main; "
-        f"rc = main(['figures', '--out', {str(tmp_path / 'f')!r}, '--hours', '1e4']); "
+        f"rc = main(['figures', '--out', {str(tmp_path / 'f')!r}, '--hours', '1e5']); "
         "print(rc, 'matplotlib' in sys.modules, 'gravalign.figures' in sys.modules)"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
@@ -140,7 +143,8 @@ def _calls_of(fn_name, call):
 def test_a_million_cycles_are_refused_without_checking_each_or_calibrating(monkeypatch):
     """conditioning --N 2:1000000 was refused after ~4 s of per-item checks (3 x 1e6 calls of
     check_count); now neither those nor a calibration of the machine happen before the refusal."""
-    monkeypatch.setattr(budget, "_calibrate_gram", lambda: pytest.fail("calibrated before refusing"))
+    monkeypatch.setattr(budget, "_CALIBRATION", {})  # nothing measured yet: a calibration would run the probe
+    monkeypatch.setitem(budget._PROBES, "gram", lambda: pytest.fail("calibrated before refusing"))
     n, (rc, out, err) = _calls_of("check_count", lambda: run_cli("conditioning", "--N", "2:1000000"))
     assert rc == 2 and "estimated" in err and n < 100
     # the API with a materialised list of a million plain ints: one bound check, no per-item call
@@ -150,7 +154,7 @@ def test_a_million_cycles_are_refused_without_checking_each_or_calibrating(monke
     )
     assert n < 100
     with pytest.raises(ValueError, match=r"Ns must hold integers >= 0, got -1"):
-        budget.estimate_pass([-1, 5], 120, speed=1.0)
+        estimate_pass([-1, 5], 120, speed=1.0)
 
 
 # ------------------------------------------------------------------ Fig. 1: no null without a word
@@ -266,19 +270,21 @@ def test_condition_curve_refuses_odd_N(N, msg):
 
 
 def test_budget_refuses_odd_inputs_naming_them():
-    with pytest.raises(ValueError, match="form must be a filter form name"):
-        budget.estimate_run(18, 6, 10, "bogus", False)
-    with pytest.raises(ValueError, match="form must be a filter form name"):
-        budget.estimate_run(18, 6, 10, "mpxx", False)
-    assert budget.estimate_run(18, 6, 10, "mp", False)[0] > 0  # 'mp' is the 50-digit reference
+    # the form names come from the table (kalman.FORMS), the mpNN digits from its one parser
+    for bad in ("bogus", "mpxx", "mp\u00b2", None):
+        with pytest.raises(ValueError, match=r"form must be one of 'sqrt', 'joseph', 'conventional', 'mpNN'"):
+            estimate_run(18, 6, 10, bad, False)
+    with pytest.raises(ValueError, match=r"form digits \(mpNN\) must lie in \[16, 1000\]"):
+        estimate_run(18, 6, 10, "mp5000", False)
+    assert estimate_run(18, 6, 10, "mp", False) == estimate_run(18, 6, 10, "mp50", False)  # 'mp' is mp50
     with pytest.raises(ValueError, match="name must be 'filter' or 'gram'"):
         budget.register_probe("x", print)
     with pytest.raises(ValueError, match="fn must be callable"):
         budget.register_probe("gram", None)
     with pytest.raises(ValueError, match="dims must be 2 or 3"):
-        budget.estimate_figures(1, 300, 20.0, 3.0)
+        cli.estimate_figures(1, 300, 20.0, 3.0)
     # cycle counts whose restart needs more digits than any pass carries: an estimate beyond any
     # limit (the budget's refusal), not a refusal naming an internal parameter
-    assert budget.estimate_cost([10**30], 50) == math.inf
+    assert estimate_cost([10**30], 50) == math.inf
     with pytest.raises(ValueError, match=r"estimated more than 1e12 s"):
-        budget.check_budget("N", budget.estimate_cost(range(2, 10**18), 50), 0.0)
+        budget.check_budget("N", estimate_cost(range(2, 10**18), 50), 0.0)

@@ -21,6 +21,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision
 from gravalign.budget import register_probe
+from gravalign.conditioning._cost import estimate_pass
 from gravalign.validation import check_count, check_digits
 
 #: largest N of Fig. 1 (and of a Gram update) this library accepts (time is estimated and
@@ -213,17 +214,21 @@ def _curve_at(d_Phi, d_H, n, Ns, dps, work, progress, notes=None):
     return orig, norm
 
 
-def _gram_probe(work: int, Ns) -> float:
-    """The short real pass that calibrates :func:`gravalign.budget.estimate_pass`: seconds of the Fig. 1
-    update of the paper's model at ``work`` digits over the cycles up to ``max(Ns)``.
+def _gram_probe() -> float:
+    """The short real pass that calibrates the Arb cost models (:func:`gravalign.budget.arb_speed`):
+    the time of the Fig. 1 update of the paper's model at 120 working digits, 200 cycles with 10
+    evaluations, over the reference cost of that pass (:func:`~gravalign.conditioning.estimate_pass`
+    at speed 1).
     """
     import time
 
+    work = 120
+    probe = list(range(20, 201, 20))
     m = continuous_model(Experiment.paper(), Precision(work))
     d = discretise(m, 100.0)
     t0 = time.perf_counter()
-    _curve_at(d.Phi, d.H, m.n, list(Ns), 50, work, None)
-    return time.perf_counter() - t0
+    _curve_at(d.Phi, d.H, m.n, probe, 50, work, None)
+    return (time.perf_counter() - t0) / estimate_pass(probe, work, speed=1.0)
 
 
 register_probe("gram", _gram_probe)

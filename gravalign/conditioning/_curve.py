@@ -26,10 +26,10 @@ N = 0 and 1 give 6 and 12 rows for 18 unknowns: A_N is rank-deficient, mu = infi
 N = 2 is square (18 x 18) but two of its directions (g vs f, which enter eq. (3) in the same
 place and differ only through exp(-lambda^f t)) are separated by lambda^f h ~ 1e-4 only.
 
-Modules: the Arb Gram update and its certification are in :mod:`gravalign.conditioning`,
-the float64 study (:func:`float64_condition`, :func:`stacked_operator`) in
-:mod:`gravalign.conditioning`, the time estimate in :mod:`gravalign.budget`; their
-public names are importable from here.
+Modules: the Arb Gram update and its certification are ``_arb``, the float64 study
+(:func:`float64_condition`, :func:`stacked_operator`) ``_float64``, the time estimate
+(:func:`estimate_cost`, beside the work it estimates) ``_cost``; their public names are importable
+from :mod:`gravalign.conditioning`.
 """
 
 from __future__ import annotations
@@ -47,15 +47,9 @@ from gravalign._discretisation import discretise
 from gravalign._model import continuous_model
 from gravalign._params import Experiment, check_experiment
 from gravalign._precision import WORK_DIGITS_MAX, Precision, working_digits
-from gravalign.budget import (
-    TIME_LIMIT_SECONDS,
-    check_budget,
-    current_time_limit,
-    estimate_cost,
-    estimate_pass,
-    time_limit_hint,
-)
+from gravalign.budget import TIME_LIMIT_SECONDS, check_budget, current_time_limit, time_limit_hint
 from gravalign.conditioning._arb import N_MAX, PrecisionLost, _curve_at, _normalise
+from gravalign.conditioning._cost import estimate_cost, estimate_pass
 from gravalign.validation import DPS_MAX, RANGES, check_count, check_digits, check_flag, check_range
 
 

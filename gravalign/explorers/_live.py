@@ -30,10 +30,11 @@ import numpy as np
 import gravalign as ga
 from gravalign._optional import optional_import
 from gravalign._params import SENSOR_GRADES, Experiment
-from gravalign.budget import check_budget, estimate_run, steps_for_hours
+from gravalign.budget import check_budget, steps_for_hours
 from gravalign.conditioning import float64_condition
 from gravalign.figures import style
 from gravalign.gridmap import one_blas_thread
+from gravalign.kalman import estimate_run
 from gravalign.validation import check_choice, check_positive, check_range
 
 #: what a static page shows in place of the live widgets

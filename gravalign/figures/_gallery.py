@@ -9,11 +9,12 @@ from __future__ import annotations
 import numpy as np
 
 from gravalign._params import Experiment
-from gravalign.budget import check_budget, estimate_cost, estimate_run, horizon_note, steps_for_hours
-from gravalign.conditioning import condition_curve, float64_condition
+from gravalign.budget import check_budget, horizon_note, steps_for_hours
+from gravalign.conditioning import condition_curve, estimate_cost, float64_condition
 from gravalign.experiments import run_experiment, schuler_study
 from gravalign.figures._paper import FIGURE_NUMBERS, fig1, fig_errors, fig_sigmas
 from gravalign.figures._study import convergence_plot, schuler_comparison, singular_value_vs_latitude
+from gravalign.kalman import estimate_run
 from gravalign.observability import smallest_singular_values
 from gravalign.output import atomic_write, check_output_dir
 from gravalign.simulation import VARIANT_OF_GRAVITY, convergence_study

@@ -2,14 +2,16 @@
 the RTS smoother and seeded Monte Carlo.
 
 Parts (private): ``_run`` (:func:`covariance_run`, :func:`filter_data`), ``_result``
-(:class:`FilterRun`), ``_forms`` (the table of forms), ``_sqrt`` (the square-root form),
+(:class:`FilterRun`), ``_forms`` (the table of forms, :func:`register_form` and :func:`estimate_run`,
+the cost of a run as its form's row declares it), ``_sqrt`` (the square-root form),
 ``_covariance`` (the conventional and Joseph forms), ``_linalg`` (factors, QR, gains, the test of
-S), ``_arb`` (the Arb reference form ``mpNN``), ``_prior_limits`` (data or prior: the marks),
-``_smoother`` (RTS), ``_montecarlo``.
+S, the float64 forms' cost model), ``_arb`` (the Arb reference form ``mpNN``), ``_prior_limits``
+(data or prior: the marks), ``_smoother`` (RTS), ``_montecarlo``.  Each form's module holds its run
+function and its cost, and its row in ``FORMS`` names both.
 """
 
 from gravalign.kalman._arb import arb_run, parse_mp_form
-from gravalign.kalman._forms import FLOAT64_FORMS, FORMS, Form, parse_form
+from gravalign.kalman._forms import FLOAT64_FORMS, FORMS, Form, estimate_run, parse_form, register_form
 from gravalign.kalman._linalg import (
     S_RCOND_MIN,
     FilterBreakdown,
@@ -46,6 +48,7 @@ __all__ = [
     "S_RCOND_MIN",
     "arb_run",
     "covariance_run",
+    "estimate_run",
     "filter_data",
     "float_segments",
     "innovation_rcond",
@@ -55,6 +58,7 @@ __all__ = [
     "parse_mp_form",
     "prior_limits",
     "psd_factor",
+    "register_form",
     "rts_smoother",
     "simulate_linear",
 ]

@@ -17,10 +17,20 @@ import numpy as np
 
 from gravalign._arb import arb_context, arb_to_mpf, to_arb_mat
 from gravalign._discretisation import as_schedule
-from gravalign.budget import check_budget, estimate_run
+from gravalign.budget import check_budget, current_time_limit, step_calibration
 from gravalign.kalman._linalg import FilterBreakdown, _check_P0
-from gravalign.kalman._result import FilterRun
+from gravalign.kalman._result import FilterRun, _run_memory
 from gravalign.validation import check_choice, check_count, check_digits
+
+
+def _mp_tail(form) -> str | None:
+    """The digits after ``mp`` of a name of the family ``mpNN`` (``''`` for ``mp``), or None when
+    ``form`` is not of the family (the one place that reads the shape of the name).
+    """
+    tail = form[2:] if isinstance(form, str) and form.startswith("mp") else None
+    if tail is None or (tail and not re.fullmatch(r"[0-9]{1,6}", tail)):
+        return None
+    return tail
 
 
 def parse_mp_form(form: str) -> int:
@@ -41,12 +51,37 @@ def parse_mp_form(form: str) -> int:
     >>> parse_mp_form("mp80")
     80
     """
-    tail = form[2:] if isinstance(form, str) and form.startswith("mp") else None
-    if tail is None or (tail and not re.fullmatch(r"[0-9]{1,6}", tail)):
-        raise ValueError(
-            f"form must be one of 'conventional', 'joseph', 'sqrt', 'mp50' or mpNN (NN digits, 16..1000), got {form!r}"
-        )
+    tail = _mp_tail(form)
+    if tail is None:
+        raise ValueError(f"form must be 'mp' or mpNN (the Arb reference at NN digits, 16..1000), got {form!r}")
     return check_digits("form digits (mpNN)", int(tail) if tail else 50, minimum=16, maximum=1000)
+
+
+#: seconds per cycle of the Arb reference at 50 digits, 18 states: the fastest seen on any machine
+#: (a run over the limit even at this cost is refused at once, without calibrating)
+MP_STEP_FLOOR = 0.5e-3
+
+
+def _arb_cost(n: int, m: int, steps: int, keep: bool, digits: int) -> tuple[float, float]:
+    """Estimated time (s) and peak memory (bytes) of :func:`arb_run` at ``digits`` digits.
+
+    Time: the per-step cost at 50 digits measured on this machine once per process
+    (:func:`gravalign.budget.step_calibration`: 10 steps of ``mp50`` on the paper's 18-state
+    model) plus its set-up, times 1.3 with ``keep``, scaled as (n/18)^3 (1 + digits/100) / 1.5.
+    A run over 10 times the time limit even at :data:`MP_STEP_FLOOR` a step, or one estimated
+    while a calibration runs, is estimated at 5 times that floor, without calibrating.  Memory:
+    :func:`~gravalign.kalman._result._run_memory`.
+    """
+    per = (n / 18.0) ** 3
+    scale = (1 + digits / 100.0) / 1.5 * per
+    floor = steps * MP_STEP_FLOOR * scale
+    cal = None if floor > 10 * current_time_limit() else step_calibration(("mp", False), "mp50", 10, False)
+    if cal is None:
+        t = floor * 5.0
+    else:
+        per_step, setup = cal
+        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale
+    return t, _run_memory(n, m, steps, keep)
 
 
 def _scaled_rcond_lg(S, m: int) -> float:
@@ -112,7 +147,7 @@ def arb_run(schedule, P0, steps: int, form: str = "mp50", progress=None, on_fail
     P0 = _check_P0(P0, schedule.n)
     check_budget(
         f"steps = {steps} with form {form!r}",
-        *estimate_run(schedule.n, schedule.models[0].H.shape[0], steps, form, False),
+        *_arb_cost(schedule.n, schedule.models[0].H.shape[0], steps, False, digits),
         "ask for fewer steps",
     )
     sch = schedule.at_precision(digits)

@@ -9,8 +9,22 @@ from __future__ import annotations
 
 import numpy as np
 
-from gravalign.kalman._linalg import S_RCOND_MIN, FilterBreakdown, _health, _rcond, _singular_S_message
+from gravalign.kalman._linalg import (
+    S_RCOND_MIN,
+    FilterBreakdown,
+    _float64_cost,
+    _health,
+    _rcond,
+    _singular_S_message,
+)
 from gravalign.kalman._result import FilterRun
+
+
+def _covariance_cost(n: int, m: int, steps: int, keep: bool, digits=None, form: str = "joseph") -> tuple[float, float]:
+    """Estimated time (s) and memory (bytes) of :func:`_run_covariance`: the float64 forms' cost
+    model (:func:`~gravalign.kalman._linalg._float64_cost`) at the per-step cost measured for ``form``.
+    """
+    return _float64_cost(form, n, m, steps, keep)
 
 
 def _conventional_update(P, K, H, R, I):

@@ -19,6 +19,8 @@ from scipy.linalg.lapack import dgeqrf, dtrtrs
 from gravalign._discretisation import AnyModel, as_schedule
 from gravalign._lapack import sym_eigvals
 from gravalign._precision import to_float
+from gravalign.budget import current_time_limit, step_calibration
+from gravalign.kalman._result import _run_memory
 from gravalign.validation import check_real_array
 
 
@@ -252,3 +254,31 @@ def first_singular_factor(factors, floor: float = S_RCOND_MIN):
         if bad.size and (first is None or idx[bad[0]] < first[0]):
             first = (idx[bad[0]], float(rc[bad[0]]))
     return first
+
+
+#: seconds per cycle of a float64 form at 18 states: the fastest seen on any machine (a run over
+#: the limit even at this cost is refused at once, without calibrating)
+FLOAT64_STEP_FLOOR = 20e-6
+
+
+def _float64_cost(form: str, n: int, m: int, steps: int, keep: bool) -> tuple[float, float]:
+    """Estimated time (s) and peak memory (bytes) of a float64 form's covariance run.
+
+    Time: the form's per-step cost measured on this machine once per process
+    (:func:`gravalign.budget.step_calibration`: 200 steps of the paper's 18-state model, with
+    ``keep`` as asked) plus its set-up, times 1.3 with ``keep`` (long runs store 3K arrays),
+    scaled as (n/18)^3 but at least 0.3 (the per-step overhead).  A run over 10 times the time
+    limit even at :data:`FLOAT64_STEP_FLOOR` a step, or one estimated while a calibration runs,
+    is estimated at 15 times that floor (~300 us a step), without calibrating.  Memory:
+    :func:`~gravalign.kalman._result._run_memory`.
+    """
+    per = (n / 18.0) ** 3
+    scale = max(per, 0.3)
+    floor = steps * FLOAT64_STEP_FLOOR * scale
+    cal = None if floor > 10 * current_time_limit() else step_calibration((form, bool(keep)), form, 200, bool(keep))
+    if cal is None:
+        t = floor * 15.0
+    else:
+        per_step, setup = cal
+        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale
+    return t, _run_memory(n, m, steps, keep)

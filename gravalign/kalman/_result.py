@@ -9,6 +9,19 @@ import numpy as np
 from gravalign._frames import sigma_by_name
 
 
+def _run_memory(n: int, m: int, steps: int, keep: bool) -> float:
+    """Peak bytes of a covariance run of ``steps`` cycles with ``n`` states and ``m`` residuals.
+
+    sigma, (K+1, n) doubles, and the schedule index, 16 bytes a cycle; with ``keep`` two (n, n)
+    covariances and an (n, m) gain per cycle (doubles, each array with its 112-byte header).
+    Every form's cost (:attr:`~gravalign.kalman.Form.cost`) counts its memory so.
+    """
+    b = 8.0 * (steps + 1) * n + 16.0 * steps
+    if keep:
+        b += steps * (8.0 * (2 * n * n + n * m) + 3 * 112)
+    return b
+
+
 @dataclass(frozen=True)
 class FilterRun:
     """Result of a covariance run of eq. (8).

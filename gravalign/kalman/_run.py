@@ -37,7 +37,8 @@ number of seeded realisations at once.
 
 Parts: the forms' table in ``_forms`` (each form one module: ``_sqrt``, ``_covariance``, ``_arb``),
 the float64 building blocks (factors, QR, gain, the test of S, :class:`FilterBreakdown`) in
-``_linalg``, the result in ``_result``; the time and memory estimate is :mod:`gravalign.budget`'s.
+``_linalg``, the result in ``_result``; the time and memory estimate is the form's own (its row's
+``cost``, :func:`~gravalign.kalman.estimate_run`), checked by :func:`gravalign.budget.check_budget`.
 """
 
 from __future__ import annotations
@@ -47,8 +48,8 @@ import numpy as np
 from gravalign._discretisation import AnyModel, as_schedule, discrete_model
 from gravalign._params import Experiment
 from gravalign._prior import Prior
-from gravalign.budget import check_budget, estimate_run, register_probe
-from gravalign.kalman._forms import parse_form
+from gravalign.budget import check_budget, register_probe
+from gravalign.kalman._forms import estimate_run, parse_form
 from gravalign.kalman._linalg import _check_P0, float_segments
 from gravalign.kalman._result import FilterRun
 from gravalign.validation import check_choice, check_count, check_real_array
@@ -172,7 +173,9 @@ def filter_data(model: AnyModel, run: FilterRun, J) -> np.ndarray:
 
 
 def _filter_probe(form: str, steps: int, keep: bool, progress) -> None:
-    """The short real run that calibrates :func:`gravalign.budget.estimate_run`: the paper's 18-state model."""
+    """The short real run that calibrates the forms' costs (:func:`gravalign.budget.step_calibration`):
+    the paper's 18-state model.
+    """
     exp = Experiment.paper()
     dm = discrete_model(exp)
     covariance_run(dm, Prior().covariance(exp, dm.state_names), steps, form=form, keep=keep, progress=progress)

@@ -21,6 +21,7 @@ import numpy as np
 from gravalign.kalman._linalg import (
     S_RCOND_MIN,
     FilterBreakdown,
+    _float64_cost,
     _health,
     _qr_r,
     _singular_S_message,
@@ -32,6 +33,13 @@ from gravalign.kalman._linalg import (
 from gravalign.kalman._result import FilterRun
 
 _CHECK_EVERY = 64  #: steps whose innovation conditioning is tested together (one stacked eigensolve)
+
+
+def _sqrt_cost(n: int, m: int, steps: int, keep: bool, digits=None) -> tuple[float, float]:
+    """Estimated time (s) and memory (bytes) of :func:`_run_sqrt`: the float64 forms' cost model
+    (:func:`~gravalign.kalman._linalg._float64_cost`) at the per-step cost measured for ``sqrt``.
+    """
+    return _float64_cost("sqrt", n, m, steps, keep)
 
 
 def _run_sqrt(sch, segs, seq, P0, steps: int, keep: bool, health: bool, on_failure: str, progress) -> FilterRun:

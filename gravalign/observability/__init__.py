@@ -2,11 +2,16 @@
 
 Parts (private): ``_krylov`` (the rank of the Krylov operator at chosen digits, singular values),
 ``_exact`` (exact rational ranks and the latitude minor), ``_gramian`` (aided and turned,
-time-varying models).
+time-varying models, and what a Gramian costs: :func:`estimate_gramian`).
 """
 
 from gravalign.observability._exact import ExactRank, exact_rank, latitude_minor
-from gravalign.observability._gramian import GramianResult, exact_aided_rank, gramian_observability
+from gravalign.observability._gramian import (
+    GramianResult,
+    estimate_gramian,
+    exact_aided_rank,
+    gramian_observability,
+)
 from gravalign.observability._krylov import (
     RETRY_DPS_MAX,
     ObservabilityResult,
@@ -23,6 +28,7 @@ __all__ = [
     "ObservabilityResult",
     "PoleWarning",
     "RETRY_DPS_MAX",
+    "estimate_gramian",
     "exact_aided_rank",
     "exact_rank",
     "gramian_observability",

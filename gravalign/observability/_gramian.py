@@ -29,7 +29,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign._precision import ExactPrecision, Precision, working_digits
 from gravalign.aids import check_aids
-from gravalign.budget import check_budget, estimate_gramian
+from gravalign.budget import ARB_SPEED_FLOOR, arb_speed, check_budget, current_time_limit
 from gravalign.observability._exact import ExactRank
 from gravalign.observability._krylov import krylov_operator
 from gravalign.rotation import parse_rotation
@@ -101,6 +101,42 @@ class GramianResult:
             "dps": self.dps,
             "periods": self.periods,
         }
+
+
+def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float, float]:
+    """Estimated time (s) and memory (bytes) of :func:`~gravalign.observability.gramian_observability`.
+
+    The reference cost (the idle 2-core machine of :func:`gravalign.budget.arb_speed` at speed 1;
+    18 states, measured at 120 and 320 working digits): one orientation of one period (two Arb
+    products of the 108 x 18 Krylov block, one 18 x 18 step) 20 ms x (work/120)^0.7, plus
+    1.45 s x (work/120)^0.4 for the set-up and the 18 x 18 mpmath eigen-decomposition; times this
+    machine's measured Arb speed (a run over the limit even at the fastest speed seen,
+    :data:`~gravalign.budget.ARB_SPEED_FLOOR`, is estimated at that, without calibrating).  A
+    constant model runs one block whatever ``periods`` says.  Memory: 4 x 2 x 108 x 18 Arb balls
+    of (64 + work/2) bytes per orientation (its Krylov blocks).
+
+    Parameters
+    ----------
+    orientations : int
+        Positions of the indexing schedule (1: constant model).
+    periods : int
+        Periods stacked.
+    work : int
+        Working digits.
+
+    Returns
+    -------
+    (seconds, nbytes) : tuple of float
+    """
+    orientations = check_count("orientations", orientations, minimum=1, maximum=10**3)
+    periods = check_count("periods", periods, *LOOP_RANGES["periods"])
+    work = check_count("work", work, minimum=1, maximum=10**6)
+    loops = orientations * (periods if orientations > 1 else 1)
+    ref = 1.45 * (work / 120.0) ** 0.4 + loops * 20e-3 * (work / 120.0) ** 0.7
+    t = ref * ARB_SPEED_FLOOR
+    if t <= current_time_limit():
+        t = ref * arb_speed()
+    return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations
 
 
 def gramian_observability(

@@ -1,7 +1,8 @@
 """The study functions a sweep maps over its grid: sigma at the horizon, the design solve, the
 conditioning curve.  Each takes a :class:`~gravalign.case.Case` and keywords and returns a dict
 of named outputs (floats, strings or 1-D arrays along an extra dimension); each declares its units
-and its cost (seconds of one point, from the budget's measured per-step costs).
+and its cost (seconds of one point, from the costs the filter forms and Fig. 1 declare:
+:func:`gravalign.kalman.estimate_run`, :func:`gravalign.conditioning.estimate_cost`).
 """
 
 from __future__ import annotations
@@ -63,7 +64,7 @@ class Study:
 
 
 def _run_cost(case: Case, runs: float = 1.0) -> float:
-    from gravalign.budget import estimate_run
+    from gravalign.kalman import estimate_run
 
     return runs * estimate_run(case.n_states, 6, case.steps, case.form, False)[0]
 
@@ -106,7 +107,7 @@ def _conditioning(case: Case, N="2:2000:100", dps: int = 50) -> dict:
 
 
 def _conditioning_cost(case: Case, N="2:2000:100", dps: int = 50) -> float:
-    from gravalign.budget import estimate_cost
+    from gravalign.conditioning import estimate_cost
 
     return estimate_cost(_n_values(N), dps)
 
