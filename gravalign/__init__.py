@@ -7,7 +7,7 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 =================  ==========================================================================
 ``units``          units and constants (``MGAL`` = m/s^2 per mGal, ``ARCSEC`` = rad per arcsec)
 ``validation``     the checks of every user-given value and the ranges table
-``budget``         time and memory estimates of a run, the refusal over the limits
+``budget``         the limits, the refusal over them, the calibrations the estimates share
 ``aids``           attitude / azimuth references (extra measurement rows and bias states)
 ``rotation``       IMU indexing schedules (time-varying models)
 ``case``           one filter case: every entry point builds its run from a ``Case``
