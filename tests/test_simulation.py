@@ -128,3 +128,10 @@ def test_cross3_is_numpys_cross_bit_for_bit():
             a, b = np.array(a), np.array(b)
             x, y = np.cross(a, b), cross3(a, b)
             assert np.array_equal(x, y, equal_nan=True) and np.array_equal(np.signbit(x), np.signbit(y))
+
+
+def test_a_simulation_beyond_the_limit_is_refused_with_the_cost_the_simulator_declares():
+    # T = 1e8 s at h = 20 s, dt = 5 s: K = 5e6 steps of 4 RK4 substeps, 4 right-hand sides of
+    # ~50 us each: 4000 s = 66.7 min; 30 doubles a stored step: 8 x 30 x (5e6 + 1) B = 1.12 GiB
+    with pytest.raises(ValueError, match=r"^T = 1e\+08 s \(h = 20 s, dt = 5 s\): estimated 66.7 min and 1.12 GiB"):
+        simulate(EXP, T=1e8)

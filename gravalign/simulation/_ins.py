@@ -122,6 +122,14 @@ class SimulationResult:
         return self.J if dims == 3 else self.J[:, [0, 1, 3, 4] + list(range(6, self.J.shape[1]))]
 
 
+def _simulate_cost(steps: int, substeps: int, aids: int) -> tuple[float, float]:
+    """Estimated time (s) and memory (bytes) of :func:`simulate`: ~50 us per right-hand side,
+    4 per RK4 substep, ``substeps`` substeps per measurement step; 30 + ``aids`` doubles per stored
+    step (18 states, 6 residuals and the working arrays), ``steps + 1`` of them.
+    """
+    return 4 * 50e-6 * steps * substeps, 8.0 * (steps + 1) * (30 + aids)
+
+
 def _central(gm, r):
     return -gm * r / np.linalg.norm(r) ** 3
 
@@ -297,11 +305,9 @@ def simulate(
 
     K = int(np.floor(T / h + 1e-9))
     seed = check_seed(seed)
-    # ~50 us per right-hand side, 4 per RK4 substep; 18 + 6 + aids doubles per stored step
     check_budget(
         f"T = {T:g} s (h = {h:g} s, dt = {dt:g} s)",
-        4 * 50e-6 * K * nsub,
-        8.0 * (K + 1) * (30 + len(aids)),
+        *_simulate_cost(K, nsub, len(aids)),
         "ask for a shorter T or a longer step h",
     )
     ts = h * np.arange(K + 1)
