@@ -9,12 +9,13 @@ Each estimate lives beside the work it estimates (the room that owns it declares
 a function of its sizes): a filter form's in its row of :data:`gravalign.kalman.FORMS`
 (:func:`gravalign.kalman.estimate_run`), Fig. 1's in :mod:`gravalign.conditioning`
 (:func:`~gravalign.conditioning.estimate_cost`), the Gramian's in :mod:`gravalign.observability`
-(:func:`~gravalign.observability.estimate_gramian`), a study's in its row of
-:data:`gravalign.studies.STUDIES`.  This module keeps what they share: the probes those rooms
-register (:func:`register_probe`) and the calibrations made with them once per process
-(:func:`step_calibration`: seconds per filter step; :func:`arb_speed`: this machine's Arb
-speed), and the step counting of a horizon (:func:`steps_for_hours`, :func:`horizon_note`).
-It imports none of those rooms (they import it).
+(:func:`~gravalign.observability.estimate_gramian`), the simulator's beside it, a study's in its
+row of :data:`gravalign.studies.STUDIES`, the ``figures`` command's in :mod:`gravalign.cli`
+(:func:`~gravalign.cli.estimate_figures`, made before matplotlib is imported).  This module keeps
+what they share: the probes those rooms register (:func:`register_probe`) and the calibrations
+made with them once per process (:func:`step_calibration`: seconds per filter step;
+:func:`arb_speed`: this machine's Arb speed), and the step counting of a horizon
+(:func:`steps_for_hours`, :func:`horizon_note`).  It imports none of those rooms (they import it).
 """
 
 from __future__ import annotations

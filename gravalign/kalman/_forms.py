@@ -80,8 +80,9 @@ FORMS = {
     ),
 }
 
-#: the float64 forms built in (they keep gains); :func:`parse_form` reads :data:`FORMS` itself,
-#: so a form added by :func:`register_form` is one of them too
+#: the float64 forms built in (they keep gains); :func:`parse_form` reads :data:`FORMS` at each
+#: call, so a form added by :func:`register_form` is taken wherever a float64 form is (though not
+#: listed here)
 FLOAT64_FORMS = tuple(k for k, f in FORMS.items() if f.float64)
 
 
