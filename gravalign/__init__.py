@@ -15,10 +15,9 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 ``observability``  ranks: Krylov at chosen digits, exact rationals, Gramians of turned models
 ``conditioning``   Fig. 1: mu(N) certified in Arb, and in float64
 ``simulation``     the nonlinear INS, its sensor errors, the linearisation check
-``experiments``    the paper's Kalman experiment (Figs. 2-7), the Schuler study
+``experiments``    the paper's Kalman experiment (Figs. 2-7), the Schuler study, sweeps over an executor
 ``realins``        can a real INS weigh the Earth: realisable models, aids, design, the peer
 ``derivation``     eqs. (3)-(4) derived with sympy
-``sweeps``         parameter sweeps over an executor
 ``naive``          slow independent references (tests and benchmarks)
 ``figures``        every figure of the book (matplotlib)
 ``explorers``      interactive figures: static (plotly) and live (ipywidgets)
@@ -117,7 +116,6 @@ SUBMODULES = (
     "experiments",
     "realins",
     "derivation",
-    "sweeps",
     "naive",
     "imu_errors",
     "gravity",

@@ -22,6 +22,7 @@ from gravalign import (
     aids,
     budget,
     conditioning,
+    experiments,
     explorers,
     figures,
     gravity,
@@ -33,7 +34,6 @@ from gravalign import (
     realins,
     rotation,
     simulation,
-    sweeps,
 )
 from gravalign.kalman import _montecarlo as montecarlo
 from gravalign.observability import _gramian as gramian
@@ -306,7 +306,7 @@ def cases():
         ),
         (
             "sigma_at_horizon",
-            sweeps.sigma_at_horizon,
+            experiments.sigma_at_horizon,
             dict(exp=e, hours=0.1),
             {"hours": scalars(0.0, -1.0, 1e300), "prior": {"str": "p", "num": 3}, "form": {"unknown": "x"}},
             {},
@@ -410,7 +410,7 @@ def more_cases(e, dm, P0, run):
     bias_names = ga.continuous_model(e, aids=("attitude:1arcsec:bias=5arcsec",)).state_names
     day0 = datetime.datetime(2020, 1, 1)
     sig = np.asarray(run.sigma)
-    pts = sweeps.latitude_sweep([0.0, 45.0], base=e, hours=0.1)
+    pts = experiments.latitude_sweep([0.0, 45.0], base=e, hours=0.1)
     return [
         # the model namespace
         ("Site", ga.Site, dict(latitude=45.0), {"latitude": scalars(91.0), "gm": scalars(1.0)}, {}),
@@ -884,7 +884,7 @@ def more_cases(e, dm, P0, run):
         # sweeps, naive references
         (
             "sweep",
-            sweeps.sweep,
+            experiments.sweep,
             dict(experiments=[e], hours=0.1),
             {
                 "experiments": {"none": None, "num": 3, "str": "paper", "bad": [e, "paper"]},
@@ -896,14 +896,14 @@ def more_cases(e, dm, P0, run):
         ),
         (
             "latitude_sweep",
-            sweeps.latitude_sweep,
+            experiments.latitude_sweep,
             dict(latitudes=[45.0], base=e, hours=0.1),
             {"latitudes": SEQ_BAD | {"out": [91.0]}, "base": {"str": "paper", "num": 3}},
             {},
         ),
         (
             "grade_sweep",
-            sweeps.grade_sweep,
+            experiments.grade_sweep,
             dict(grades={"a": {"sig_v": 5e-9}}, base=e, hours=0.1),
             {"grades": {"str": "paper", "num": 3, "list": ["paper"], "empty": {}}, "base": {"str": "paper"}},
             {},

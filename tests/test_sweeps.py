@@ -5,7 +5,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 
 import gravalign as ga
-from gravalign.sweeps import as_array, grade_sweep, latitude_sweep, sigma_at_horizon
+from gravalign.experiments import grade_sweep, latitude_sweep, sigma_at_horizon
+from gravalign.experiments._sweeps import as_array
 
 
 def test_executors_agree_with_serial_and_with_a_direct_run():

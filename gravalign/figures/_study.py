@@ -9,8 +9,8 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from gravalign.experiments import SweepPoint
 from gravalign.figures._style import PALETTE, style
-from gravalign.sweeps import SweepPoint
 from gravalign.units import MGAL, UNIT_FACTORS
 from gravalign.validation import RANGES, check_choice, check_instance, check_real_array, check_reals
 
@@ -139,7 +139,7 @@ def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: s
     Parameters
     ----------
     points_by_label : dict
-        Label -> list of :class:`~gravalign.sweeps.SweepPoint` over latitude (sigmas in SI).
+        Label -> list of :class:`~gravalign.experiments.SweepPoint` over latitude (sigmas in SI).
     names : sequence of str
         State names drawn.
     unit : str
@@ -161,7 +161,8 @@ def latitude_sweep_plot(points_by_label: dict, names=("g1", "g2", "g3"), unit: s
     for label, pts in points_by_label.items():
         if not isinstance(pts, (list, tuple)) or not pts or not all(isinstance(q, SweepPoint) for q in pts):
             raise ValueError(
-                f"points_by_label[{label!r}] must be a non-empty list of SweepPoint (gravalign.sweeps.latitude_sweep)"
+                f"points_by_label[{label!r}] must be a non-empty list of SweepPoint"
+                " (gravalign.experiments.latitude_sweep)"
             )
         missing = [nm for nm in names if nm not in pts[0].sigma]
         if missing:

@@ -44,7 +44,7 @@ from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign.conditioning import condition_curve
 from gravalign.derivation import compare_with_variant, derive
-from gravalign.lessons.kalman import g_sigma
+from gravalign.experiments import g_sigma
 from gravalign.observability import observability
 from gravalign.realins import AidConfig, g_sigma_hv
 from gravalign.units import ARCSEC, MGAL
@@ -434,7 +434,7 @@ _LIST = (
         "relative",
         0.005,
         "mGal",
-        "gravalign.lessons.kalman.g_sigma(exp, steps=...) gives sigma(g1, g2, g3) in m/s^2 after K steps of "
+        "gravalign.experiments.g_sigma(exp, steps=...) gives sigma(g1, g2, g3) in m/s^2 after K steps of "
         "h = 20 s; 1 mGal = 1e-5 m/s^2 (gravalign.units.MGAL).",
         _solve_g_sigma_mgal,
         mistakes=_component_mistakes(3)[:1] + (_steps_for_hours(1.0), _VARIANCE),

@@ -10,6 +10,7 @@ from gravalign._discretisation import discrete_model
 from gravalign._frames import columns
 from gravalign._params import Experiment
 from gravalign._prior import Prior
+from gravalign.experiments import g_sigma
 from gravalign.kalman import covariance_run
 from gravalign.lessons.table import Table
 from gravalign.units import ARCSEC, MGAL
@@ -25,7 +26,6 @@ __all__ = [
     "error_budget",
     "budget_table",
     "grade_table",
-    "g_sigma",
 ]
 
 
@@ -232,29 +232,6 @@ def second_order_vertical(result) -> SecondOrder:
     return SecondOrder(t=result.t, err=err, term=term, correlation=float(np.corrcoef(err[k1:], term[k1:])[0, 1]))
 
 
-def g_sigma(exp: Experiment, prior: Prior | None = None, steps: int = 4320) -> np.ndarray:
-    """sigma(g1, g2, g3) after ``steps`` cycles of the square-root filter, m/s^2.
-
-    Parameters
-    ----------
-    exp : Experiment
-        Site, sensors, variant, step h.
-    prior : Prior, optional
-        Default ``Prior()``.
-    steps : int
-        Cycles K.
-
-    Returns
-    -------
-    (3,) array
-        m/s^2.
-    """
-    prior = prior or Prior()
-    dm = discrete_model(exp)
-    run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps)
-    return run.sigma_of("g1", "g2", "g3")
-
-
 def error_budget(exp: Experiment, steps: int = 4320) -> dict:
     """sigma(g) at T with each error source made negligible in turn: {case: (3,) array}.
 
@@ -307,7 +284,7 @@ def grade_table(points: dict) -> Table:
     Parameters
     ----------
     points : dict
-        Grade name -> :class:`~gravalign.sweeps.SweepPoint`.
+        Grade name -> :class:`~gravalign.experiments.SweepPoint`.
 
     Returns
     -------

@@ -26,7 +26,7 @@ from gravalign.budget import check_budget, estimate_run, steps_for_hours
 from gravalign.kalman import covariance_run, parse_form
 from gravalign.validation import RANGES, check_choice, check_positive, check_reals
 
-__all__ = ["SweepPoint", "sigma_at_horizon", "sweep", "latitude_sweep", "grade_sweep"]
+__all__ = ["SweepPoint", "sigma_at_horizon", "g_sigma", "sweep", "latitude_sweep", "grade_sweep"]
 
 
 @dataclass(frozen=True)
@@ -90,6 +90,29 @@ def sigma_at_horizon(exp: Experiment, hours: float = 24.0, prior=None, form: str
     )
     run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps, form=form)
     return SweepPoint(exp=exp, hours=hours, sigma=dict(zip(dm.state_names, run.sigma[-1].tolist())))
+
+
+def g_sigma(exp: Experiment, prior: Prior | None = None, steps: int = 4320) -> np.ndarray:
+    """sigma(g1, g2, g3) after ``steps`` cycles of the square-root filter, m/s^2.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Site, sensors, variant, step h.
+    prior : Prior, optional
+        Default ``Prior()``.
+    steps : int
+        Cycles K.
+
+    Returns
+    -------
+    (3,) array
+        m/s^2.
+    """
+    prior = prior or Prior()
+    dm = discrete_model(exp)
+    run = covariance_run(dm, prior.covariance(exp, dm.state_names), steps)
+    return run.sigma_of("g1", "g2", "g3")
 
 
 def _point(args):
