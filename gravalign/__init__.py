@@ -23,6 +23,7 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 ``explorers``      interactive figures: static (plotly) and live (ipywidgets)
 ``gridmap``        a function mapped over a parameter grid on worker processes
 ``lessons``        the chapters' plumbing, one module per chapter
+``table``          the one table type: headers, rows and formats, shown as Markdown
 ``output``         writing output safely: checked first, whole or absent, never deleting others' files
 ``cli``            the command line, ``python -m gravalign --help``
 =================  ==========================================================================
@@ -123,6 +124,7 @@ SUBMODULES = (
     "explorers",
     "gridmap",
     "lessons",
+    "table",
     "output",
     "cli",
 )

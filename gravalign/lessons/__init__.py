@@ -1,11 +1,19 @@
 """The chapters' plumbing (as Labbe's book keeps it in ``kf_book/*_internal.py``): one module
-per chapter with the studies its cells call, each returning a :class:`~gravalign.lessons.table.Table`
-or a frozen dataclass, so that a chapter cell is one call and the numbers have one source.
+per chapter that turns the library's studies into the chapter's tables (a
+:class:`~gravalign.table.Table`), its glue and its exercises, so that a chapter cell is one call
+and the numbers have one source.
 
-Modules: ``table`` (the Markdown table every chapter shows), ``derivation``, ``observability``,
-``conditioning``, ``kalman``, ``report``, ``exercises`` (the exercises and :func:`check`),
-``answers`` (an answer string parsed from a whitelisted syntax tree, never evaluated), ``practice``
-(the notebook a student works in: exercises without solutions, answer and check cells).
+The rule (README, "Where things go"): a study that a second caller reuses -- another chapter, a
+test, another module of the library -- lives in its room (:mod:`gravalign.experiments`,
+:mod:`gravalign.realins`, ...), never here; a chapter module keeps only the chapter's own
+computations, the tables and the glue.
+
+Modules: ``derivation``, ``observability``, ``conditioning``, ``kalman``, ``real_ins``, ``report``
+(one a chapter), ``show`` (figures and values as the book shows them), ``toc`` (the chapters of the
+table of contents), ``memo`` (heavy results stored by the build, loaded by a live notebook),
+``exercises`` (the exercises and :func:`check`), ``answers`` (an answer string parsed from a
+whitelisted syntax tree, never evaluated), ``practice`` (the notebook a student works in:
+exercises without solutions, answer and check cells).
 """
 
 import importlib as _importlib
@@ -13,7 +21,6 @@ import importlib as _importlib
 from gravalign.lessons.exercises import check as _check
 
 _MODULES = (
-    "table",
     "show",
     "toc",
     "derivation",

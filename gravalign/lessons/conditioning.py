@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 from gravalign.conditioning import condition_curve
-from gravalign.lessons.table import Table
+from gravalign.table import Table
 
 __all__ = ["curve_table", "float64_table", "digits_agreement", "curves_over"]
 

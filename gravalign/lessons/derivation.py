@@ -8,8 +8,8 @@ import scipy.linalg
 from gravalign._model import continuous_model
 from gravalign._params import Experiment
 from gravalign.derivation import block_latex, compare_with_variant
-from gravalign.lessons.table import Table
 from gravalign.simulation import VARIANT_OF_GRAVITY, flow_jacobian
+from gravalign.table import Table
 
 __all__ = ["PRINTED_BLOCKS", "block_table", "difference_table", "flow_map_table", "oscillations"]
 

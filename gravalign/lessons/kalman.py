@@ -12,7 +12,7 @@ from gravalign._params import Experiment
 from gravalign._prior import Prior
 from gravalign.experiments import g_sigma
 from gravalign.kalman import covariance_run
-from gravalign.lessons.table import Table
+from gravalign.table import Table
 from gravalign.units import ARCSEC, MGAL
 
 __all__ = [

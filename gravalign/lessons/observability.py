@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 from gravalign._params import Experiment
-from gravalign.lessons.table import Table
 from gravalign.observability import exact_rank, latitude_minor, observability
+from gravalign.table import Table
 
 __all__ = ["VARIANT_NAMES", "rank_table", "exact_table", "minor_table"]
 

@@ -272,11 +272,11 @@ def tide_residual_table(results: dict, target: float = 1e-6):
 
     Returns
     -------
-    gravalign.lessons.table.Table
+    gravalign.table.Table
         One row per schedule and case: median and worst ``|g_h|`` and ``|g3|`` over the start
         dates, mGal (a worst above the target marked "> target").
     """
-    from gravalign.lessons.table import Table
+    from gravalign.table import Table
 
     def worst(x):
         return f"{x / MGAL:.2g}" + (" (> target)" if x > target else "")

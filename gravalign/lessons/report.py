@@ -15,10 +15,10 @@ from gravalign.aids import aided_prior
 from gravalign.conditioning import condition_curve, float64_condition
 from gravalign.derivation import compare_with_variant
 from gravalign.kalman import PRIOR_SCALE, covariance_run, marks_from_runs
-from gravalign.lessons.table import Table
 from gravalign.observability import observability
 from gravalign.realins import CONFIGS, run_config
 from gravalign.simulation import convergence_study
+from gravalign.table import Table
 from gravalign.units import MGAL
 
 __all__ = ["Claim", "claims", "report_table"]

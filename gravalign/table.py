@@ -1,4 +1,9 @@
-"""A table for the book: headers, rows of values and a per-column format, shown as Markdown."""
+"""The one table type: headers, rows of values and a per-column format, shown as Markdown.
+
+Every table of the book is a :class:`Table`, and so is every result's table (the ``markdown()``
+of :class:`~gravalign.realins.AidTable`, :class:`~gravalign.realins.Sensitivity`, ...): one
+Markdown renderer.
+"""
 
 from __future__ import annotations
 
