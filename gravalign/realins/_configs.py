@@ -29,6 +29,7 @@ from gravalign.case import G_NAMES, Case
 from gravalign.imu_errors import ImuErrors
 from gravalign.observability import gramian_observability
 from gravalign.rotation import parse_rotation
+from gravalign.table import Table
 from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_instance
 
@@ -280,8 +281,37 @@ class AidTable:
                 return r
         raise ValueError(f"no row for variant {variant!r} and configuration {config!r}")
 
+    def table(self, variants=None) -> Table:
+        """The table in mGal, one row per model and configuration.
+
+        Parameters
+        ----------
+        variants : sequence of str, optional
+            Only these variants (default: all).
+
+        Returns
+        -------
+        Table
+            Model, aids, sigma(g1..3) at each hour (mGal; "(prior)" after a prior-limited one), rank.
+        """
+        hs = self.hours
+        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h [mGal]" for h in hs for i in (1, 2, 3)] + ["rank"]
+        out = []
+        for r in self.rows:
+            if variants and r.variant not in variants:
+                continue
+            # a prior-limited sigma (table made with prior_marks) is marked "(prior)": not a result
+            vals = [
+                f"{x / MGAL:.3g}" + (" (prior)" if r.prior_limited and r.prior_limited[h][i] else "")
+                for h in hs
+                for i, x in enumerate(r.sigma_g[h])
+            ]
+            rk = "" if r.rank is None else f"{r.rank}/{r.n}"
+            out.append([r.model, r.config] + vals + [rk])
+        return Table(tuple(head), out)
+
     def markdown(self, variants=None) -> str:
-        """The table in mGal, one line per model and configuration.
+        """:meth:`table` as Markdown.
 
         Parameters
         ----------
@@ -293,25 +323,11 @@ class AidTable:
         str
             A Markdown table.
         """
-        hs = self.hours
-        head = ["model", "aids"] + [f"σ(g{i}) {h:g} h [mGal]" for h in hs for i in (1, 2, 3)] + ["rank"]
-        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        for r in self.rows:
-            if variants and r.variant not in variants:
-                continue
-            # a prior-limited sigma (table made with prior_marks) is marked "(prior)": not a result
-            vals = [
-                f"{x / MGAL:.3g}" + (" (prior)" if r.prior_limited and r.prior_limited[h][i] else "")
-                for h in hs
-                for i, x in enumerate(r.sigma_g[h])
-            ]
-            rk = "" if r.rank is None else f"{r.rank}/{r.n}"
-            out.append("| " + " | ".join([r.model, r.config] + vals + [rk]) + " |")
-        return "\n".join(out)
+        return self.table(variants).markdown()
 
-    def kalman_markdown(self, config: str = "GNSS only") -> str:
+    def kalman_table(self, config: str = "GNSS only") -> Table:
         """sigma of g (mGal), dq (m), beta (arcsec) at each hour, rank and the states of the
-        unobservable directions, one line per model, for one configuration.
+        unobservable directions, one row per model, for one configuration.
 
         Parameters
         ----------
@@ -320,8 +336,8 @@ class AidTable:
 
         Returns
         -------
-        str
-            A Markdown table.
+        Table
+            One number per cell, the unit in the header.
         """
         hs = self.hours
         groups = (
@@ -335,7 +351,7 @@ class AidTable:
             + [f"σ({grp}{i}) {h:g} h [{unit}]" for grp, unit, _, _ in groups for h in hs for i in (1, 2, 3)]
             + ["rank", "unobservable"]
         )
-        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+        out = []
         for r in self.rows:
             if r.config != config:
                 continue
@@ -351,8 +367,23 @@ class AidTable:
                 for i, x in enumerate(getattr(r, attr)[h])
             ]
             null = "; ".join("{" + ", ".join(sorted(d)) + "}" for d in r.null_space) or "none"
-            out.append("| " + " | ".join([r.model] + vals + [f"{r.rank}/{r.n}", null]) + " |")
-        return "\n".join(out)
+            out.append([r.model] + vals + [f"{r.rank}/{r.n}", null])
+        return Table(tuple(head), out)
+
+    def kalman_markdown(self, config: str = "GNSS only") -> str:
+        """:meth:`kalman_table` as Markdown.
+
+        Parameters
+        ----------
+        config : str
+            Configuration label.
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        return self.kalman_table(config).markdown()
 
 
 def _cell(args):

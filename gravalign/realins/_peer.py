@@ -39,6 +39,7 @@ from gravalign._variants import VARIANTS
 from gravalign.budget import check_budget, steps_for_hours
 from gravalign.gravity import normal_field
 from gravalign.simulation import SensorErrors, simulate
+from gravalign.table import Table
 from gravalign.validation import RANGES, check_choices, check_count, check_flag, check_positive, check_range
 
 T_NED_ENU = np.array([[0.0, 1, 0], [1, 0, 0], [0, 0, -1]])
@@ -135,26 +136,31 @@ class PeerComparison:
     component: dict
     x0: dict
 
-    def markdown(self) -> str:
+    def table(self) -> Table:
         """Largest horizontal position / velocity error relative to inu's, per case and variant.
 
         Returns
         -------
-        str
-            A Markdown table: per variant, one column for δq and one for δv (one number per cell).
+        Table
+            Per variant, one column for δq and one for δv (one number per cell).
         """
         vs = list(next(iter(self.rel_error.values())))
-        out = [
-            "| error injected | " + " | ".join(f"`{v}` δq | `{v}` δv" for v in vs) + " |",
-            "|" + "---|" * (2 * len(vs) + 1),
+        head = ("error injected",) + tuple(h for v in vs for h in (f"`{v}` δq", f"`{v}` δv"))
+        rows = [
+            (c,) + tuple(x for v in vs for x in (f"{self.rel_error[c][v]:.2g}", f"{self.rel_error_v[c][v]:.2g}"))
+            for c in self.cases
         ]
-        for c in self.cases:
-            out.append(
-                f"| {c} | "
-                + " | ".join(f"{self.rel_error[c][v]:.2g} | {self.rel_error_v[c][v]:.2g}" for v in vs)
-                + " |"
-            )
-        return "\n".join(out)
+        return Table(head, rows)
+
+    def markdown(self) -> str:
+        """:meth:`table` as Markdown.
+
+        Returns
+        -------
+        str
+            A Markdown table.
+        """
+        return self.table().markdown()
 
 
 def inu_comparison(

@@ -26,6 +26,7 @@ from gravalign.case import G_NAMES, Case
 from gravalign.imu_errors import ImuErrors
 from gravalign.realins._solver import solve_attitude_sigma
 from gravalign.realins._tide_effect import tide_effect
+from gravalign.table import Table
 from gravalign.units import ARCSEC, DEG_PER_RTH, MGAL, PPM
 from gravalign.validation import check_flag, check_positive, check_range
 
@@ -140,22 +141,29 @@ class Sensitivity:
             "setup": self.setup,
         }
 
+    def table(self) -> Table:
+        """One row per bar: sigma (or bias) in mGal, one number per cell, '(prior)' marked."""
+
+        def cell(x, lim):
+            return "" if not np.isfinite(x) else f"{x / MGAL:.3g}" + (" (prior)" if lim else "")
+
+        return Table(
+            ("assumption changed", "σ(g_h) mGal", "σ(g3) mGal", "tide bias g_h mGal", "tide bias g3 mGal"),
+            [
+                (
+                    b.label,
+                    cell(b.sigma_h, b.prior_limited_h),
+                    cell(b.sigma_v, b.prior_limited_v),
+                    cell(b.bias_h, False),
+                    cell(b.bias_v, False),
+                )
+                for b in self.bars
+            ],
+        )
+
     def markdown(self) -> str:
-        """One line per bar: sigma (or bias) in mGal, one number per cell, '(prior)' marked."""
-        out = [
-            "| assumption changed | σ(g_h) mGal | σ(g3) mGal | tide bias g_h mGal | tide bias g3 mGal |",
-            "|---|---|---|---|---|",
-        ]
-        for b in self.bars:
-
-            def cell(x, lim):
-                return "" if not np.isfinite(x) else f"{x / MGAL:.3g}" + (" (prior)" if lim else "")
-
-            out.append(
-                f"| {b.label} | {cell(b.sigma_h, b.prior_limited_h)} | {cell(b.sigma_v, b.prior_limited_v)}"
-                f" | {cell(b.bias_h, False)} | {cell(b.bias_v, False)} |"
-            )
-        return "\n".join(out)
+        """:meth:`table` as Markdown."""
+        return self.table().markdown()
 
 
 def case_run(

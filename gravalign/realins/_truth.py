@@ -36,6 +36,7 @@ from gravalign.simulation import (
     markov_sensor_errors,
     simulate,
 )
+from gravalign.table import Table
 from gravalign.validation import RANGES, check_choice, check_choices, check_count, check_positive, check_range
 
 if TYPE_CHECKING:
@@ -73,27 +74,32 @@ class Realisability:
     matched: dict
     tau: float
 
+    def table(self) -> Table:
+        """One row per mechanisation: what it needs, realisable, flow-map error per variant.
+
+        Returns
+        -------
+        Table
+            Mechanisation, what it uses, realisable, the error against each variant, the match.
+        """
+        head = ("mechanisation", "uses", "realisable") + tuple(f"vs `{v}`" for v in self.variants) + ("matches",)
+        rows = [
+            [f"`{m}`", self.needs[m], "yes" if self.realisable[m] else "**no**"]
+            + [f"{e:.1e}" for e in self.error[i]]
+            + [f"`{self.matched[m]}`"]
+            for i, m in enumerate(self.modes)
+        ]
+        return Table(head, rows)
+
     def markdown(self) -> str:
-        """One line per mechanisation: what it needs, realisable, flow-map error per variant.
+        """:meth:`table` as Markdown.
 
         Returns
         -------
         str
             A Markdown table.
         """
-        head = ["mechanisation", "uses", "realisable"] + [f"vs `{v}`" for v in self.variants] + ["matches"]
-        out = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-        for i, m in enumerate(self.modes):
-            out.append(
-                "| "
-                + " | ".join(
-                    [f"`{m}`", self.needs[m], "yes" if self.realisable[m] else "**no**"]
-                    + [f"{e:.1e}" for e in self.error[i]]
-                    + [f"`{self.matched[m]}`"]
-                )
-                + " |"
-            )
-        return "\n".join(out)
+        return self.table().markdown()
 
 
 def realisability(
