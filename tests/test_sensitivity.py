@@ -151,7 +151,7 @@ def test_sensitivity_bad_input(kw, needle):
 def test_prior_echo_scales_with_the_prior():
     # GNSS alone: sigma(g_h) is the echo G sigma0(dq) / R of the position prior (closed form, G = GM/R^2)
     # for a wide prior, and G sigma0(beta) of the attitude prior for an INS set at the GNSS fix
-    from gravalign.lessons.real_ins import prior_echo
+    from gravalign.realins import prior_echo
 
     site = EXP.site
     G = site.gm / site.radius**2

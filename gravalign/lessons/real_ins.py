@@ -12,12 +12,10 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gravalign._params import Experiment
-from gravalign._prior import Prior
 from gravalign.case import Case
 from gravalign.gridmap import shared_pool
 from gravalign.lessons.memo import memo
 from gravalign.realins import (
-    CONFIGS,
     TRUTH_CASES,
     aid_table,
     aided_truth,
@@ -25,9 +23,9 @@ from gravalign.realins import (
     dwell_sweep,
     inu_comparison,
     inu_simulator_divergence,
+    prior_echo,
     realisability,
     robust_design,
-    run_config,
     sensitivity,
     solve_attitude_sigma,
     tide_effect,
@@ -38,7 +36,7 @@ from gravalign.realins import (
 )
 from gravalign.units import MGAL
 
-__all__ = ["PriorEcho", "Studies", "prior_echo", "start", "tide_residual_table"]
+__all__ = ["Studies", "start", "tide_residual_table"]
 
 
 @dataclass
@@ -53,7 +51,7 @@ class Studies:
         Name -> future: ``"aid_table"`` (the chapter's table, prior marks on), ``"realisability"``,
         ``"attitude"`` (the attitude-reference sweep),
         ``"dwell"`` (the dwell sweep), ``"peer"`` (inu, 2 h, height aided), each label of
-        :data:`~gravalign.realins.TRUTH_CASES` (its short ids), ``"prior_echo"`` (:func:`prior_echo`),
+        :data:`~gravalign.realins.TRUTH_CASES` (its short ids), ``"prior_echo"`` (:func:`gravalign.realins.prior_echo`),
         ``"sensitivity"`` (:func:`gravalign.realins.sensitivity` of z180x180:30min),
         ``"design_z180"``, ``"design_fixed"`` (the design solver for z180:30min and a fixed IMU),
         ``"design_z180_mount"``, ``"design_fixed_mount"`` (the same with a 5″ mount bias),
@@ -174,90 +172,6 @@ def start(exp: Experiment | None = None) -> Studies:
         }
     )
     return Studies(exp, jobs)
-
-
-@dataclass(frozen=True)
-class PriorEcho:
-    """sigma(g_h) of the realisable model with GNSS alone, 24 h, against the prior that decides it.
-
-    Attributes
-    ----------
-    dq0 : tuple of float
-        Position priors sigma0(dq) of the independent prior, m.
-    independent : tuple of float
-        max(sigma(g1), sigma(g2)) at 24 h for each, m/s^2.
-    independent_echo : tuple of float
-        G sigma0(dq) / R for each (G = GM/R^2), m/s^2.
-    beta0 : tuple of float
-        Attitude priors sigma0(beta) of the consistent prior, rad.
-    consistent : tuple of float
-        max(sigma(g1), sigma(g2)) at 24 h for each, m/s^2.
-    consistent_echo : tuple of float
-        The two priors combined, (1/(G sigma0(beta))^2 + 1/sigma0(g)^2)^(-1/2), for each, m/s^2:
-        the attitude prior's echo G sigma0(beta) where it is the smaller, the gravity prior
-        sigma0(g) itself where that is (the default sigma0(beta) = 1e-3 rad).
-    """
-
-    dq0: tuple
-    independent: tuple
-    independent_echo: tuple
-    beta0: tuple
-    consistent: tuple
-    consistent_echo: tuple
-
-    def markdown(self) -> str:
-        """The two priors' rows: one number per cell, mGal."""
-        out = [
-            "| prior | σ0 | σ(g_h) 24 h (mGal) | echo of the prior (mGal): Gσ0(δq)/R, or Gσ0(β) and σ0(g) combined |",
-            "|---|---|---|---|",
-        ]
-        out += [
-            f"| independent, σ0(δq) | {d:g} m | {s / MGAL:.3g} | {e / MGAL:.3g} |"
-            for d, s, e in zip(self.dq0, self.independent, self.independent_echo)
-        ]
-        out += [
-            f"| consistent, σ0(β) | {b:g} rad | {s / MGAL:.3g} | {e / MGAL:.3g} |"
-            for b, s, e in zip(self.beta0, self.consistent, self.consistent_echo)
-        ]
-        return "\n".join(out)
-
-
-def _gh(exp, prior):
-    run = run_config(exp, "derived-gradient", CONFIGS["gnss"], 24.0, prior)[2]
-    return float(max(run.sigma_of("g1", "g2")))
-
-
-def prior_echo(exp: Experiment | None = None, dq0=(1.0, 10.0, 100.0), beta0=(1e-3, 1e-5)) -> PriorEcho:
-    """GNSS-only sigma(g_h) at 24 h under the independent prior (several sigma0(dq)) and the
-    consistent prior (several sigma0(beta)), next to the closed-form echoes G sigma0(dq)/R and
-    (1/(G sigma0(beta))^2 + 1/sigma0(g)^2)^(-1/2) (the default sigma0(g) = 1e-3 m/s^2).
-
-    Parameters
-    ----------
-    exp : Experiment, optional
-        Default ``Experiment.paper()``.
-    dq0 : sequence of float
-        sigma0(dq), m.
-    beta0 : sequence of float
-        sigma0(beta), rad.
-
-    Returns
-    -------
-    PriorEcho
-    """
-    exp = exp or Experiment.paper()
-    R = exp.site.radius
-    G = exp.site.gm / R**2
-    ind = tuple(_gh(exp, Prior(dq=d)) for d in dq0)
-    con = tuple(_gh(exp, Prior(beta=b, init="consistent")) for b in beta0)
-    return PriorEcho(
-        dq0=tuple(dq0),
-        independent=ind,
-        independent_echo=tuple(G * d / R for d in dq0),
-        beta0=tuple(beta0),
-        consistent=con,
-        consistent_echo=tuple((1 / (G * b) ** 2 + 1 / Prior().g ** 2) ** -0.5 for b in beta0),
-    )
 
 
 def tide_residual_table(results: dict, target: float = 1e-6):

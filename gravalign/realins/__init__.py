@@ -6,7 +6,8 @@ plain answers), ``_solver`` (the design solver: the largest reference sigma meet
 headroom and the source that decides it),
 ``_psi`` (the psi-angle error model, eigen-periods, the longitude direction), ``_peer`` (the inu
 comparison), ``_sensitivity`` (the error-source bars), ``_tide_effect`` (the tide's bias, over a
-year, and what is left when a tide model is subtracted).
+year, and what is left when a tide model is subtracted), ``_prior_echo`` (GNSS-only sigma(g_h)
+against the prior that decides it).  Every result's table is a :class:`~gravalign.table.Table`.
 """
 
 from gravalign.realins._configs import (
@@ -41,6 +42,7 @@ from gravalign.realins._peer import (
     inu_simulator_divergence,
     matched_experiment,
 )
+from gravalign.realins._prior_echo import PriorEcho, prior_echo
 from gravalign.realins._psi import (
     EigenPeriods,
     LongitudeDirection,
@@ -119,6 +121,7 @@ __all__ = [
     "PairStudy",
     "PeerComparison",
     "PlainAnswers",
+    "PriorEcho",
     "PsiEquivalence",
     "Realisability",
     "SENSITIVITY_CASES",
@@ -157,6 +160,7 @@ __all__ = [
     "mgal_to_deflection_arcsec",
     "pair_study",
     "plain_answers",
+    "prior_echo",
     "psi_equivalence",
     "psi_model_matrix",
     "psi_transform",
