@@ -50,6 +50,7 @@ from gravalign._prior import Prior
 from gravalign.aids import Aid
 from gravalign.case import ERROR_SOURCES, G_NAMES, REMOVED, Case, source_value_text
 from gravalign.imu_errors import ImuErrors
+from gravalign.table import Table
 from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_flag, check_instance, check_range
 
@@ -785,31 +786,23 @@ def design_table(solutions: dict) -> str:
     """Markdown: one line per labelled solution: the stated reference sigma (rounded down), the
     limiting component and source, sigma(g3) and the +-1 % checks.
     """
-    out = [
-        "| case | reference σ (″, stated) | limiting | set by | σ(g3) (mGal) | ×0.99 meets | ×1.01 meets |",
-        "|---|---|---|---|---|---|---|",
-    ]
+    out = []
     for k, d in solutions.items():
         sig = "out of reach" if not d.reachable else f"{d.stated_sigma / ARCSEC:.3g}"
         chk = ("", "") if d.inside is None else (str(d.inside.meets), str(d.outside.meets))
-        out.append(
-            f"| {k} | {sig} | {d.limiting} | {d.limiting_source} | {d.sigma_g[2] / MGAL:.3g} | {chk[0]} | {chk[1]} |"
-        )
-    return "\n".join(out)
+        out.append((f"{k}", sig, f"{d.limiting}", f"{d.limiting_source}", f"{d.sigma_g[2] / MGAL:.3g}", *chk))
+    head = ("case", "reference σ (″, stated)", "limiting", "set by", "σ(g3) (mGal)", "×0.99 meets", "×1.01 meets")
+    return Table(head, out).markdown()
 
 
 def headroom_table(sol: DesignSolution) -> str:
     """Markdown: each source's stated sigma, its share of the limiting variance and its headroom."""
     src = sol.setup.get("sources", {})
-    out = [
-        "| error source | stated σ | share of σ²(" + sol.limiting + ") | headroom (may grow ×) |",
-        "|---|---|---|---|",
-    ]
+    out = []
     for k, v in src.items():
         room = sol.headroom.get(k)
         rt = "" if room is None else (f"≥ {HEADROOM_MAX:g}" if room >= HEADROOM_MAX else f"{room:.3g}")
         sh = sol.attribution.get(k)
-        out.append(
-            f"| {k} ({ERROR_SOURCES[k][0]}) | {source_value_text(k, v)} | {'' if sh is None else f'{sh:.2g}'} | {rt} |"
-        )
-    return "\n".join(out)
+        out.append((f"{k} ({ERROR_SOURCES[k][0]})", source_value_text(k, v), "" if sh is None else f"{sh:.2g}", rt))
+    head = ("error source", "stated σ", "share of σ²(" + sol.limiting + ")", "headroom (may grow ×)")
+    return Table(head, out).markdown()
