@@ -15,15 +15,15 @@ own, imported on first use (``import gravalign`` loads neither matplotlib nor sy
 ``observability``  ranks: Krylov at chosen digits, exact rationals, Gramians of turned models
 ``conditioning``   Fig. 1: mu(N) certified in Arb, and in float64
 ``simulation``     the nonlinear INS, its sensor errors, the linearisation check
-``experiments``    the paper's Kalman experiment (Figs. 2-7), the Schuler study
+``experiments``    the paper's Kalman experiment (Figs. 2-7), the Schuler study, sweeps over an executor
 ``realins``        can a real INS weigh the Earth: realisable models, aids, design, the peer
 ``derivation``     eqs. (3)-(4) derived with sympy
-``sweeps``         parameter sweeps over an executor
 ``naive``          slow independent references (tests and benchmarks)
 ``figures``        every figure of the book (matplotlib)
 ``explorers``      interactive figures: static (plotly) and live (ipywidgets)
 ``gridmap``        a function mapped over a parameter grid on worker processes
 ``lessons``        the chapters' plumbing, one module per chapter
+``table``          the one table type: headers, rows and formats, shown as Markdown
 ``output``         writing output safely: checked first, whole or absent, never deleting others' files
 ``cli``            the command line, ``python -m gravalign --help``
 =================  ==========================================================================
@@ -117,7 +117,6 @@ SUBMODULES = (
     "experiments",
     "realins",
     "derivation",
-    "sweeps",
     "naive",
     "imu_errors",
     "gravity",
@@ -125,6 +124,7 @@ SUBMODULES = (
     "explorers",
     "gridmap",
     "lessons",
+    "table",
     "output",
     "cli",
 )
