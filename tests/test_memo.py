@@ -82,3 +82,58 @@ def test_arrays_keyed_by_bytes_not_rounded_repr():
     M.memo(_square, a)
     M.memo(_square, b)
     assert len(CALLS) == 2
+
+
+def _small_explorer():
+    from gravalign.explorers import Control, make_explorer
+
+    return make_explorer(
+        "memo-test",
+        [Control("a", "a", (1.0, 2.0))],
+        _explorer_point,
+        lambda p, d: [dict(type="scatter", x=[0.0, 1.0], y=d, name="y")],
+        title=lambda p: f"a = {p['a']:g}",
+        caption="two points",
+        executor="serial",
+    )
+
+
+def _explorer_point(a):
+    CALLS.append(a)
+    return [a, 2 * a]
+
+
+def test_an_explorer_is_stored_and_loaded_as_data():
+    """An explorer's entry loads (its traces, not a plotly figure, are stored) and draws the same
+    page as the explorer computed: before, every explorer entry was refused on load and the live
+    notebook computed the grid again."""
+    first = M.memo(_small_explorer)
+    html = first.to_html()
+    CALLS.clear()
+    second = M.memo(_small_explorer)
+    assert CALLS == [] and M._LAST["loaded"] is True
+    assert second is not first and "_figure" not in second.__dict__
+    assert second.to_html() == html
+
+
+def test_a_declared_data_class_with_its_own_setstate_is_refused(tmp_path):
+    """``__memo_data__`` admits a class only if loading runs none of its code."""
+    import io
+    import pickle
+
+    import gravalign.explorers._core as core
+
+    class Sneaky(core.Explorer):
+        __memo_data__ = True
+
+        def __setstate__(self, state):  # would run on load
+            raise AssertionError("ran")
+
+    Sneaky.__module__, Sneaky.__qualname__ = core.__name__, "Sneaky"
+    core.Sneaky = Sneaky
+    try:
+        data = pickle.dumps(object.__new__(Sneaky))
+        with pytest.raises(pickle.UnpicklingError, match="not allowed"):
+            M.DataUnpickler(io.BytesIO(data)).load()
+    finally:
+        del core.Sneaky

@@ -99,37 +99,63 @@ class Explorer:
         What the grid is (shown under the figure).
     starts, counts : list of int
         Traces of point p are ``figure.data[starts[p]:starts[p]+counts[p]]``.
+    flat : list of dict
+        Every point's traces in that order, the attributes shared by all points taken out.
+    shared : list of dict
+        The attributes of the r-th trace equal at every point (the figure's template), or empty.
+    layout : dict
+        The figure's layout before the initial point's title and relayout.
     titles : list of str
         ``title.text`` of each point.
     relayout : list of dict
         Further layout changes of each point (e.g. ``{"yaxis.range": [a, b]}``).
     """
 
+    #: its pickled state is plain data (controls, points, trace dicts, titles, layout): a stored
+    #: explorer (:mod:`gravalign.lessons.memo`) loads without calling anything; the plotly figure
+    #: is built from that data when first asked for
+    __memo_data__ = True
+
     def __init__(self, key, controls, points, traces, titles, caption, layout=None, relayout=None):
-        go = optional_import("plotly.graph_objects", "the static explorers")
+        optional_import("plotly.graph_objects", "the static explorers")  # refused now, not at first draw
         self.key, self.controls, self.points = key, tuple(controls), list(points)
         self.caption, self.titles = caption, list(titles)
         self.relayout = list(relayout) if relayout is not None else [{} for _ in self.points]
         self.initial = self.index({c.name: c.values[c.default_index] for c in self.controls})
         traces = [[dict(t) for t in tr] for tr in traces]
         self.shared = _shared_attributes(traces)
-        self.starts, self.counts, flat = [], [], []
+        self.starts, self.counts, self.flat = [], [], []
         for p, tr in enumerate(traces):
-            self.starts.append(len(flat))
+            self.starts.append(len(self.flat))
             self.counts.append(len(tr))
             for r, t in enumerate(tr):
                 t = {k: v for k, v in t.items() if k not in (self.shared[r] if self.shared else {})}
                 t["visible"] = p == self.initial
-                flat.append(t)
-        fig = go.Figure(data=flat)
-        fig.update_layout(**_control_layout(self.controls, layout or {}))
-        if self.shared:
-            # attributes equal at every point move into the template, which plotly applies to
-            # the i-th scatter trace as data.scatter[i % m] (every point has m traces, in order)
-            fig.layout.template.data.scatter = [go.Scatter(sh) for sh in self.shared]
-        fig.update_layout(title_text=self.titles[self.initial])
-        fig.plotly_relayout(self.relayout[self.initial])
-        self.figure = fig
+                self.flat.append(t)
+        self.layout = _control_layout(self.controls, dict(layout or {}))
+
+    def __getstate__(self) -> dict:
+        """The data that defines the explorer (the built figure is left out: it is rebuilt)."""
+        return {k: v for k, v in self.__dict__.items() if k != "_figure"}
+
+    @property
+    def figure(self):
+        """The plotly figure: every point's traces, all hidden but the initial point's (built on
+        first use from the explorer's data, then kept).
+        """
+        fig = self.__dict__.get("_figure")
+        if fig is None:
+            go = optional_import("plotly.graph_objects", "the static explorers")
+            fig = go.Figure(data=self.flat)
+            fig.update_layout(**self.layout)
+            if self.shared:
+                # attributes equal at every point move into the template, which plotly applies to
+                # the i-th scatter trace as data.scatter[i % m] (every point has m traces, in order)
+                fig.layout.template.data.scatter = [go.Scatter(sh) for sh in self.shared]
+            fig.update_layout(title_text=self.titles[self.initial])
+            fig.plotly_relayout(self.relayout[self.initial])
+            self.__dict__["_figure"] = fig
+        return fig
 
     def index(self, point: dict) -> int:
         """Grid index of a point.
@@ -182,7 +208,7 @@ class Explorer:
             "state": [c.default_index for c in self.controls],
             "starts": self.starts,
             "counts": self.counts,
-            "ntraces": len(self.figure.data),
+            "ntraces": len(self.flat),
             "titles": self.titles,
             "relayout": self.relayout,
             "initial": self.initial,

@@ -13,7 +13,8 @@ holds the package (the book's ``_config.yml`` beside it); else ``~/.cache/graval
 
 **An entry is data, never code.**  A built book or a memo folder travels (a CI artifact, a
 course's shared drive), so an entry is read by :class:`DataUnpickler`, which builds only the
-types of a whitelist -- the library's dataclasses, numpy arrays, scalars and dtypes, and the
+types of a whitelist -- the library's dataclasses and the classes that declare their state plain
+data (an explorer: its traces, not its plotly figure), numpy arrays, scalars and dtypes, and the
 builtin containers -- and refuses every other global: no function is ever called on load, so
 a crafted entry cannot run a command.  Each entry carries its full key, checked on load: an
 entry copied from another call is not this call's value.  Any unreadable, foreign, mismatched
@@ -55,8 +56,9 @@ _MAGIC = "gravalign-memo-1"
 
 
 class DataUnpickler(pickle.Unpickler):
-    """An unpickler that builds data only: the dataclasses of ``gravalign``, numpy arrays, and the
-    globals of :data:`_SAFE_GLOBALS`; any other global (a function, ``os.system``, a class of
+    """An unpickler that builds data only: the dataclasses of ``gravalign`` and its classes that
+    declare their state plain data (``__memo_data__``), numpy arrays, and the globals of
+    :data:`_SAFE_GLOBALS`; any other global (a function, ``os.system``, a class of
     another package) raises :class:`pickle.UnpicklingError` before anything is called.
     """
 
@@ -70,9 +72,22 @@ class DataUnpickler(pickle.Unpickler):
             return super().find_class(module, name)
         if module == "gravalign" or module.startswith("gravalign."):
             obj = super().find_class(module, name)
-            if isinstance(obj, type) and dataclasses.is_dataclass(obj):
+            if isinstance(obj, type) and (dataclasses.is_dataclass(obj) or _declared_data(obj)):
                 return obj
         raise pickle.UnpicklingError(f"memo entries hold data only; {module}.{name} is not allowed")
+
+
+def _declared_data(cls) -> bool:
+    """True for a library class that declares its pickled state plain data (``__memo_data__``,
+    e.g. :class:`gravalign.explorers.Explorer`) and restores it without a method of its own (no
+    ``__setstate__`` or ``__reduce__``: loading sets the instance's attributes, nothing runs).
+    """
+    return (
+        cls.__dict__.get("__memo_data__") is True
+        and "__setstate__" not in cls.__dict__
+        and "__reduce__" not in cls.__dict__
+        and "__reduce_ex__" not in cls.__dict__
+    )
 
 
 def _debug(msg: str) -> None:
