@@ -115,6 +115,7 @@ SUBMODULES = (
     "conditioning",
     "simulation",
     "experiments",
+    "studies",
     "realins",
     "derivation",
     "naive",

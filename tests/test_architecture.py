@@ -156,6 +156,23 @@ def test_every_public_face_offers_exactly_its_all():
     assert not extra, f"attributes not in __all__: {extra}"
 
 
+def test_every_public_module_is_reachable_from_the_package():
+    """``gravalign.X`` works for every public module and subpackage X (``SUBMODULES``, loaded on
+    first use): a room added or moved without its row is found here (``ga.studies`` once raised
+    AttributeError)."""
+    import gravalign
+
+    root = pathlib.Path(gravalign.__file__).parent
+    public = {
+        p.stem if p.is_file() else p.name
+        for p in root.iterdir()
+        if not p.name.startswith("_") and (p.suffix == ".py" or (p / "__init__.py").is_file())
+    }
+    assert public == set(gravalign.SUBMODULES)
+    for name in sorted(public):
+        assert getattr(gravalign, name).__name__ == f"gravalign.{name}"
+
+
 def test_every_private_part_is_named_in_its_package_docstring():
     """A package's docstring names each of its private parts (``_name``): a newcomer reading the
     face finds every room behind it, and a part moved or added without a word fails here."""
