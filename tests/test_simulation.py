@@ -135,3 +135,21 @@ def test_a_simulation_beyond_the_limit_is_refused_with_the_cost_the_simulator_de
     # ~50 us each: 4000 s = 66.7 min; 30 doubles a stored step: 8 x 30 x (5e6 + 1) B = 1.12 GiB
     with pytest.raises(ValueError, match=r"^T = 1e\+08 s \(h = 20 s, dt = 5 s\): estimated 66.7 min and 1.12 GiB"):
         simulate(EXP, T=1e8)
+
+
+def test_simulate_from_prior_starts_at_its_draw_and_refuses_a_wrong_length():
+    """The one truth both filters' nonlinear checks draw: the simulated error state starts at the
+    returned x0 (the recorded state read back, not the draw), x0 / sd is standard normal of the
+    seed, and a prior of the wrong length is refused naming ``sd``."""
+    import numpy as np
+
+    import gravalign as ga
+    from gravalign.simulation import simulate_from_prior
+
+    e = ga.Experiment.paper()
+    sd = np.r_[[3.0] * 3, [0.01] * 3, [1e-5] * 3, [1e-4] * 3, [1e-9] * 3, [1e-4] * 3]
+    sim, x0 = simulate_from_prior(e, sd, 200.0, seed=4, gravity="true-position")
+    np.testing.assert_allclose(sim.x[0], x0, rtol=1e-12, atol=0)
+    np.testing.assert_allclose(x0 / sd, np.random.default_rng(4).standard_normal(18), rtol=1e-15, atol=0)
+    with pytest.raises(ValueError, match="sd must hold 18"):
+        simulate_from_prior(e, sd[:17], 200.0, seed=4, gravity="true-position")

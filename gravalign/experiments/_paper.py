@@ -19,7 +19,7 @@ from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
 from gravalign.budget import check_budget, steps_for_hours
 from gravalign.kalman import FilterRun, covariance_run, estimate_run, filter_data, simulate_linear
-from gravalign.simulation import GRAVITY_MODES, markov_sensor_errors, simulate
+from gravalign.simulation import GRAVITY_MODES, simulate, simulate_from_prior
 from gravalign.validation import check_choice, check_positive, check_range
 
 __all__ = ["KalmanResult", "run_experiment", "SchulerStudy", "schuler_study", "TRUTHS"]
@@ -154,20 +154,8 @@ def run_experiment(
         x, J = simulate_linear(dm, P0, steps, runs=1, seed=seed)
         x, J = x[0], J[0]
     else:
-        e3 = exp.replace(dims=3)
-        x0 = np.sqrt(np.diag(prior.covariance(e3, STATE_NAMES_3D))) * np.random.default_rng(seed).standard_normal(18)
-        sens = markov_sensor_errors(e3, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
-        sim = simulate(
-            e3,
-            steps * exp.h,
-            dq0=x0[:3],
-            dp0=x0[3:6],
-            beta0=x0[6:9],
-            g=x0[9:12],
-            sensors=sens,
-            gravity=gravity,
-            seed=seed + 2,
-        )
+        sd = np.sqrt(np.diag(prior.covariance(exp.replace(dims=3), STATE_NAMES_3D)))
+        sim, _ = simulate_from_prior(exp, sd, steps * exp.h, seed=seed, gravity=gravity)
         keep = columns(STATE_NAMES_3D, dm.state_names)
         x, J = sim.x[:, keep], sim.residuals(exp.dims)
     xh = filter_data(dm, run, J)

@@ -33,8 +33,7 @@ from gravalign.simulation import (
     REFERENCE_ERRORS,
     flow_jacobian,
     linear_state,
-    markov_sensor_errors,
-    simulate,
+    simulate_from_prior,
 )
 from gravalign.table import Table
 from gravalign.validation import RANGES, check_choice, check_choices, check_count, check_positive, check_range
@@ -196,27 +195,20 @@ def _truth_run(exp, gravity, config, m, P0, run, seed, prior):
     """The simulation and the filtered estimate of one seed, given the case's covariance run
     (its gains do not depend on the seed: :func:`truth_nees` runs it once for all seeds).
     """
-    rng = np.random.default_rng(seed)
-    x0 = np.sqrt(np.diag(P0)) * rng.standard_normal(len(P0))
     names = list(m.state_names)
     steps = len(run.gains)
-    sens = markov_sensor_errors(exp, steps * exp.h, min(exp.h, 5.0), seed=seed + 1, v0=x0[12:15], f0=x0[15:18])
-    bias = {nm: x0[k] for k, nm in enumerate(names) if k >= 18}
     rot = parse_rotation(config.rotation)
-    sim = simulate(
-        exp.replace(dims=3),
+    sim, x0 = simulate_from_prior(
+        exp,
+        np.sqrt(np.diag(P0)),
         steps * exp.h,
-        dq0=x0[:3],
-        dp0=x0[3:6],
-        beta0=x0[6:9],
-        g=x0[9:12],
-        sensors=sens,
+        seed=seed,
         gravity=gravity,
-        seed=seed + 2,
         orientation=None if rot.kind == "none" else rot,
         aids=check_aids(config.aids),
-        aid_bias=bias,
+        bias_names=names[18:],
     )
+    bias = dict(zip(names[18:], x0[18:]))
     x = np.hstack([sim.x, np.tile([bias[nm] for nm in names[18:]], (len(sim.t), 1))])
     xh = filter_data(m, run, sim.residuals(3))
     return KalmanResult(

@@ -1,9 +1,11 @@
 """The nonlinear INS on a fixed base, its sensor errors, and the check of the linear model against it.
 
-Parts (private): ``_ins`` (:func:`simulate`), ``_sensor_errors``, ``_verification``
-(convergence study, flow-map Jacobian).
+Parts (private): ``_ins`` (:func:`simulate`), ``_sensor_errors``, ``_from_prior``
+(:func:`simulate_from_prior`: one truth drawn from a prior, the filters' nonlinear truth),
+``_verification`` (convergence study, flow-map Jacobian).
 """
 
+from gravalign.simulation._from_prior import simulate_from_prior
 from gravalign.simulation._ins import GRAVITY_MODES, REALISABLE, VARIANT_OF_GRAVITY, SimulationResult, simulate
 from gravalign.simulation._sensor_errors import SensorErrors, linear_state, markov_sensor_errors
 from gravalign.simulation._verification import REFERENCE_ERRORS, ConvergenceStudy, convergence_study, flow_jacobian
@@ -21,4 +23,5 @@ __all__ = [
     "linear_state",
     "markov_sensor_errors",
     "simulate",
+    "simulate_from_prior",
 ]
