@@ -6,8 +6,8 @@ own face, which loads the rooms on first use, is left out).  Prints each room wi
 imports (top level or inside a function: the same graph ``tests/test_architecture.py`` checks
 for cycles), its layer (0: imports no other room; else one more than the highest room it
 imports), and any cycle between rooms.  With ``--base REV`` it prints the edges added and
-removed since that revision and any arrow that now points upward (into a room whose layer at
-REV was not below the importer's); ``--dot`` writes the graph in Graphviz form instead.
+removed since that revision, and which new arrows point upward (into a room that REV had in a
+higher layer than the importer) or sideways (the same layer); ``--dot`` writes the graph in Graphviz form instead.
 """
 
 from __future__ import annotations
@@ -100,12 +100,11 @@ def main(argv=None) -> int:
         )
         print("edges added:   " + (", ".join(f"{a}->{b}" for a, b in sorted(edges - old_edges)) or "none"))
         print("edges removed: " + (", ".join(f"{a}->{b}" for a, b in sorted(old_edges - edges)) or "none"))
-        up = [
-            f"{a}->{b}"
-            for a, b in sorted(edges - old_edges)
-            if a in old_lay and b in old_lay and old_lay[b] >= old_lay[a]
-        ]
-        print("upward (against the base's layers): " + (", ".join(up) or "none"))
+        new_edges = [(a, b) for a, b in sorted(edges - old_edges) if a in old_lay and b in old_lay]
+        up = [f"{a}->{b}" for a, b in new_edges if old_lay[b] > old_lay[a]]
+        side = [f"{a}->{b}" for a, b in new_edges if old_lay[b] == old_lay[a]]
+        print("upward (into a room the base had above the importer): " + (", ".join(up) or "none"))
+        print("sideways (between rooms of one layer at the base): " + (", ".join(side) or "none"))
     return 1 if cyclic else 0
 
 

@@ -198,3 +198,30 @@ def test_design_point_is_the_library_value():
     assert d["v"][k] == pytest.approx(g[2], rel=1e-12)
     # the flip-free schedule cannot separate the vertical anomaly from f3: sigma(g3) stays near sigma^f
     assert 0.5 * d["sig_f"] < d["v"][k] < 1.5 * d["sig_f"]
+
+
+def test_observability_page_shares_one_grid(obs):
+    """The observability page computes each case once (lessons.observability_grid) and its rank
+    table, singular-value figure and explorer read it: the same as each computing its own."""
+    from gravalign.lessons import observability as lesson
+    from gravalign.observability import smallest_singular_values
+
+    lats = (0.0, 45.0, 90.0)
+    pts = [(v, d, a) for v in ("paper", "derived") for d in (3, 2) for a in lats]
+    grid = lesson.observability_grid(pts + pts[:2])  # repeated points are computed once
+    assert list(grid) == pts
+    shared = X.observability_explorer(variants=("paper", "derived"), dims=(3, 2), latitudes=lats, results=grid)
+    assert shared.to_html() == obs.to_html()
+    table = lesson.rank_table(latitudes=lats, variants=("paper", "derived"), grid=grid)
+    assert table.markdown() == lesson.rank_table(latitudes=lats, variants=("paper", "derived")).markdown()
+    sv = lesson.smallest_from_grid(grid, "paper", 3, (0.0, 45.0))
+    np.testing.assert_array_equal(sv, smallest_singular_values(ga.Experiment.paper(), (0.0, 45.0)))
+    with pytest.raises(ValueError, match="not in the grid"):
+        lesson.smallest_from_grid(grid, "paper", 3, (30.0,))
+    with pytest.raises(ValueError, match="they lack"):
+        X.observability_explorer(variants=("paper",), dims=(3,), latitudes=(30.0,), results=grid)
+    low = lesson.observability_grid(pts[:1], dps=30)
+    with pytest.raises(ValueError, match="50 digits"):
+        X.observability_explorer(variants=("paper",), dims=(3,), latitudes=(0.0,), results=low)
+    with pytest.raises(ValueError, match="lacks"):
+        lesson.rank_table(latitudes=(30.0,), grid=grid)

@@ -121,13 +121,29 @@ def _obs_at(variant, dims, latitude, k=3):
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         r = observability(ga.Experiment.paper(latitude=float(latitude), variant=variant, dims=dims), dps=50, warn=False)
+    return _obs_summary(r, k)
+
+
+def _obs_summary(r, k=3):
+    """(rank, n, the k smallest singular values) of an ObservabilityResult."""
     return r.rank, r.n, sorted(float(s) for s in r.singular_values)[:k]
 
 
-def _obs_grid(variants, dims, latitudes, executor=None) -> dict:
-    """{(variant, dims): data} over the latitudes; one job per latitude (the jobs balance on 2 cores)."""
+def _obs_grid(variants, dims, latitudes, executor=None, results=None) -> dict:
+    """{(variant, dims): data} over the latitudes; one job per latitude (the jobs balance on 2 cores),
+    or read from ``results`` (variant, dims, latitude) -> ObservabilityResult.
+    """
     pts = [dict(variant=v, dims=d, latitude=float(a)) for v in variants for d in dims for a in latitudes]
-    res = dict(zip([(p["variant"], p["dims"], p["latitude"]) for p in pts], grid_map(_obs_at, pts, executor)))
+    keys = [(p["variant"], p["dims"], p["latitude"]) for p in pts]
+    if results is not None:
+        missing = [k for k in keys if k not in results]
+        if missing:
+            raise ValueError(f"results must hold every point of the explorer; they lack {missing[:3]}")
+        if any(results[k].dps < 50 for k in keys):
+            raise ValueError("results must be computed at 50 digits or more (observability(dps=50))")
+        res = {k: _obs_summary(results[k]) for k in keys}
+    else:
+        res = dict(zip(keys, grid_map(_obs_at, pts, executor)))
     out = {}
     for v in variants:
         for d in dims:
@@ -191,7 +207,9 @@ def _obs_traces(p, d):
     return out
 
 
-def observability_explorer(variants=tuple(ga.VARIANTS), dims=(3, 2), latitudes=OBS_LATITUDES, executor=None):
+def observability_explorer(
+    variants=tuple(ga.VARIANTS), dims=(3, 2), latitudes=OBS_LATITUDES, executor=None, results: dict | None = None
+):
     """Observability versus latitude: rank of the operator O and its three smallest
     column-normalised singular values.
 
@@ -208,6 +226,9 @@ def observability_explorer(variants=tuple(ga.VARIANTS), dims=(3, 2), latitudes=O
         Latitudes, deg (the x axis).
     executor : Executor, optional
         See :func:`gravalign.gridmap.grid_map`.
+    results : dict, optional
+        ``(variant, dims, latitude) -> ObservabilityResult`` at 50 digits holding every point
+        (:func:`gravalign.lessons.observability.observability_grid`): read, not computed.
 
     Returns
     -------
@@ -230,7 +251,7 @@ def observability_explorer(variants=tuple(ga.VARIANTS), dims=(3, 2), latitudes=O
         yaxis2=dict(domain=[0.0, 0.6], type="log", title="smallest singular values", exponentformat="e"),
     )
     _OBS.clear()
-    _OBS.update(_obs_grid(variants, dims, latitudes, executor))
+    _OBS.update(_obs_grid(variants, dims, latitudes, executor, results))
     return make_explorer(
         "observability",
         controls,

@@ -2,13 +2,42 @@
 
 from __future__ import annotations
 
+import numpy as np
+
 from gravalign._params import Experiment
 from gravalign.observability import exact_rank, latitude_minor, observability
 from gravalign.table import Table
+from gravalign.validation import check_count
 
-__all__ = ["VARIANT_NAMES", "rank_table", "exact_table", "minor_table"]
+__all__ = [
+    "VARIANT_NAMES",
+    "SV_LATITUDES",
+    "page_points",
+    "observability_grid",
+    "rank_table",
+    "exact_table",
+    "minor_table",
+    "smallest_from_grid",
+]
 
 VARIANT_NAMES = ("paper", "derived", "derived-tilt", "derived-gradient")
+#: latitudes of the page's singular-value figure (printed model, 3D), deg: towards the pole
+SV_LATITUDES = (0.0, 30.0, 60.0, 75.0, 85.0, 88.0, 89.0, 89.9, 89.99, 90.0)
+
+
+def page_points() -> list:
+    """Every (variant, dims, latitude) the chapter shows at 50 digits: the explorer's grid
+    (:data:`gravalign.explorers.OBS_LATITUDES`, which holds the rank table's 0, 45, 89, 90 deg)
+    and the singular-value figure's :data:`SV_LATITUDES`.
+
+    Returns
+    -------
+    list of (str, int, float)
+    """
+    from gravalign.explorers import OBS_LATITUDES
+
+    pts = [(v, d, float(lat)) for v in VARIANT_NAMES for d in (3, 2) for lat in OBS_LATITUDES]
+    return pts + [("paper", 3, float(lat)) for lat in SV_LATITUDES]
 
 
 def _map(fn, items) -> list:
@@ -23,10 +52,61 @@ def _map(fn, items) -> list:
     return [fn(x) for x in items]
 
 
-def _rank_cell(args) -> str:
+def _observe(args):
     e, dps = args
-    r = observability(e, dps=dps, warn=False)
+    return observability(e, dps=dps, warn=False)
+
+
+def _rank_cell(r) -> str:
     return f"{r.rank}/{r.n}" + _lost(r)
+
+
+def observability_grid(points, dps: int = 50) -> dict:
+    """:func:`~gravalign.observability.observability` at each (variant, dims, latitude), once:
+    the page's rank table, its singular-value figure and its explorer read the same results.
+
+    Parameters
+    ----------
+    points : iterable of (str, int, float)
+        Variant, dims (3 or 2) and latitude (deg) of each point; repeated points are computed once.
+    dps : int
+        Decimal digits.
+
+    Returns
+    -------
+    dict
+        ``(variant, dims, latitude) -> ObservabilityResult``, in the order first given.
+    """
+    keys = list(dict.fromkeys((str(v), int(d), float(lat)) for v, d, lat in points))
+    exps = [Experiment.paper(latitude=lat, variant=v, dims=d) for v, d, lat in keys]
+    return dict(zip(keys, _map(_observe, [(e, dps) for e in exps])))
+
+
+def smallest_from_grid(grid: dict, variant: str, dims: int, latitudes, k: int = 3) -> np.ndarray:
+    """The k smallest singular values at each latitude, read from :func:`observability_grid`'s
+    results (what :func:`~gravalign.observability.smallest_singular_values` computes).
+
+    Parameters
+    ----------
+    grid : dict
+        From :func:`observability_grid`, holding every latitude asked for.
+    variant : str
+    dims : int
+    latitudes : sequence of float
+        deg.
+    k : int
+        How many.
+
+    Returns
+    -------
+    (len(latitudes), k) array
+        Ascending in each row (dimensionless).
+    """
+    k = check_count("k", k, minimum=1)
+    missing = [lat for lat in latitudes if (variant, dims, float(lat)) not in grid]
+    if missing:
+        raise ValueError(f"latitudes {missing} of {variant!r} {dims}D are not in the grid")
+    return np.array([sorted(grid[(variant, dims, float(lat))].singular_values)[:k] for lat in latitudes])
 
 
 def _exact_cell(e) -> str:
@@ -39,7 +119,9 @@ def _lost(r) -> str:
     return f" (no {', '.join(lost)})" if lost else ""
 
 
-def rank_table(latitudes=(0.0, 45.0, 89.0, 90.0), variants=VARIANT_NAMES, dims=(3, 2), dps: int = 50) -> Table:
+def rank_table(
+    latitudes=(0.0, 45.0, 89.0, 90.0), variants=VARIANT_NAMES, dims=(3, 2), dps: int = 50, grid: dict | None = None
+) -> Table:
     """Rank of the observability operator (``dps`` digits) per variant, dimension and latitude,
     with the anomaly components that are not estimable.
 
@@ -53,6 +135,9 @@ def rank_table(latitudes=(0.0, 45.0, 89.0, 90.0), variants=VARIANT_NAMES, dims=(
         3 and/or 2.
     dps : int
         Decimal digits.
+    grid : dict, optional
+        Results of :func:`observability_grid` holding every cell: read, not computed (their own
+        digits decide; ``dps`` is then not used).
 
     Returns
     -------
@@ -60,7 +145,15 @@ def rank_table(latitudes=(0.0, 45.0, 89.0, 90.0), variants=VARIANT_NAMES, dims=(
         One row per variant and dims; ``rank/n`` per latitude.
     """
     heads = ("variant", "dims", *(f"φ = {latitudes[0]:g}°",), *(f"{x:g}°" for x in latitudes[1:]))
-    return Table(heads, _grid_rows(_rank_cell, variants, dims, latitudes, dps))
+    pts = [(v, d, lat) for v in variants for d in dims for lat in latitudes]
+    grid = observability_grid(pts, dps) if grid is None else grid
+    missing = [p for p in pts if (str(p[0]), int(p[1]), float(p[2])) not in grid]
+    if missing:
+        raise ValueError(f"grid must hold every cell of the table; it lacks {missing[:3]}")
+    n = len(latitudes)
+    cells = [_rank_cell(grid[(str(v), int(d), float(lat))]) for v, d, lat in pts]
+    keys = [(var, d) for var in variants for d in dims]
+    return Table(heads, [(f"`{var}`", f"{d}D", *cells[k * n : (k + 1) * n]) for k, (var, d) in enumerate(keys)])
 
 
 def _grid_rows(cell, variants, dims, latitudes, *extra) -> list:
