@@ -93,8 +93,6 @@ class Explorer:
         The grid dimensions.
     points : list of dict
         The grid points, row-major over ``controls``.
-    figure : plotly.graph_objects.Figure
-        Every point's traces, all hidden but the initial point's.
     caption : str
         What the grid is (shown under the figure).
     starts, counts : list of int
