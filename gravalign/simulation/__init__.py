@@ -1,8 +1,9 @@
 """The nonlinear INS on a fixed base, its sensor errors, and the check of the linear model against it.
 
-Parts (private): ``_ins`` (:func:`simulate`), ``_sensor_errors``, ``_from_prior``
-(:func:`simulate_from_prior`: one truth drawn from a prior, the filters' nonlinear truth),
-``_verification`` (convergence study, flow-map Jacobian).
+Parts (private): ``_ins`` (:func:`simulate`: checks, the RK4 loop, the recorder and the noises),
+``_dynamics`` (the truth of the base and the IMU, the right-hand side of the INS/truth ODE),
+``_sensor_errors``, ``_from_prior`` (:func:`simulate_from_prior`: one truth drawn from a prior,
+the filters' nonlinear truth), ``_verification`` (convergence study, flow-map Jacobian).
 """
 
 from gravalign.simulation._from_prior import simulate_from_prior

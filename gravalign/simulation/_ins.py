@@ -51,6 +51,10 @@ the independent check of the difference form (``tests/test_simulation.py``).
 Both use classical RK4 with a fixed step
 ``dt``: global error O(dt^4); for dt = 5 s and the rates of this problem (u, and the Schuler
 rate 1.2e-3 rad/s where a variant has it) the step error is below 1e-9 of the solution.
+
+The truth (base, gravity field, realised IMU) and the right-hand side of both forms are in
+``_dynamics``; here are the checks, the RK4 loop, the recorder of the state and residuals, and
+the noises added to the residuals.
 """
 
 from __future__ import annotations
@@ -60,13 +64,13 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from gravalign._frames import STATE_NAMES_3D, cross3, fixed_base_vectors, skew
+from gravalign._frames import STATE_NAMES_3D, skew
 from gravalign._params import Experiment, check_experiment
 from gravalign.aids import AID_KINDS, check_aids
 from gravalign.budget import check_budget
-from gravalign.gravity import normal_field
-from gravalign.imu_errors import ImuTruth, turn_between
-from gravalign.simulation._sensor_errors import SensorErrors, _vec3
+from gravalign.imu_errors import ImuTruth
+from gravalign.simulation._dynamics import Dynamics, fixed_base, imu_realisation, turn_scale
+from gravalign.simulation._sensor_errors import SensorErrors, _gauss_markov, _vec3
 from gravalign.validation import check_choice, check_finite, check_flag, check_positive, check_seed
 
 #: what the simulated INS uses for its gravity (the module docstring: the field at the true position,
@@ -132,8 +136,284 @@ def _simulate_cost(steps: int, substeps: int, aids: int) -> tuple[float, float]:
     return 4 * 50e-6 * steps * substeps, 8.0 * (steps + 1) * (30 + aids)
 
 
-def _central(gm, r):
-    return -gm * r / np.linalg.norm(r) ** 3
+def _time_grid(exp: Experiment, T, h, dt) -> tuple:
+    """The sampling step, horizon and RK4 step of a run, checked.
+
+    Parameters
+    ----------
+    exp : Experiment
+        Its ``h`` is the default sampling step.
+    T : float
+        Horizon, s (>= h).
+    h : float or None
+        Sampling step, s.
+    dt : float or None
+        RK4 step, s (default min(h, 5 s)); it must divide h.
+
+    Returns
+    -------
+    h, T, dt : float
+        s (dt made exactly h / nsub).
+    nsub : int
+        RK4 steps per sampling step.
+    """
+    h = check_positive("h", exp.h if h is None else h)
+    T = check_finite("T", T)
+    if T < h:
+        raise ValueError(f"T must be >= h = {h} s (horizon shorter than one step), got {T}")
+    dt = min(h, 5.0) if dt is None else check_positive("dt", dt)
+    nsub = int(round(h / dt))
+    if nsub < 1 or abs(nsub * dt - h) > 1e-9 * h:
+        raise ValueError(f"dt must divide h = {h} s, got dt = {dt}")
+    return h, T, h / nsub, nsub
+
+
+def _orientation(orientation):
+    """The IMU orientation as a callable.
+
+    Parameters
+    ----------
+    orientation : RotationSchedule, callable t -> (3, 3), or None
+        None: aligned.
+
+    Returns
+    -------
+    callable
+        ``t -> (3, 3)`` instrument axes -> ox (t in s).
+    """
+    if orientation is None:
+
+        def orient(t):
+            return np.eye(3)
+
+        return orient
+    return orientation.at if hasattr(orientation, "at") else orientation
+
+
+def _rk4_step(rhs, t: float, y: np.ndarray, dt: float, *args) -> np.ndarray:
+    """One classical RK4 step of y' = rhs(t, y, *args).
+
+    Parameters
+    ----------
+    rhs : callable
+        ``(t, y, *args) -> y'``.
+    t : float
+        Time, s.
+    y : (n,) array
+        State at t.
+    dt : float
+        Step, s.
+    *args
+        Held over the step (the orientation and the ARW rate).
+
+    Returns
+    -------
+    (n,) array
+        State at t + dt.
+    """
+    k1 = rhs(t, y, *args)
+    k2 = rhs(t + dt / 2, y + dt / 2 * k1, *args)
+    k3 = rhs(t + dt / 2, y + dt / 2 * k2, *args)
+    k4 = rhs(t + dt, y + dt * k3, *args)
+    return y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+class _Recorder:
+    """The error state and the noise-free residuals (J^q, J^p, then the aid rows) at each sample.
+
+    Parameters
+    ----------
+    dyn : Dynamics
+        Reads the errors of a state.
+    g : (3,) array
+        Gravity-model error, m/s^2 (a constant state).
+    steps : int
+        K: samples 0..K are stored.
+    orient : callable
+        ``t -> (3, 3)`` IMU orientation (the mount bias turns with it).
+    aids : tuple of Aid
+        Their components give the aid rows, in order.
+    aid_bias : dict
+        Bias state name -> value, rad (missing: 0).
+
+    Attributes
+    ----------
+    X : (K+1, 18) array
+        The error state (dq, dp, beta, g, v, f), SI.
+    J : (K+1, 6 + a) array
+        Residuals without noise: m, m/s, then a aid rows, rad.
+    """
+
+    def __init__(self, dyn: Dynamics, g: np.ndarray, steps: int, orient, aids: tuple, aid_bias: dict):
+        self.dyn, self.g, self.orient = dyn, g, orient
+        # one row per aid component: (component i, its bias ba/bz, whether the mount bias enters)
+        self.rows = [
+            (i, aid_bias.get(f"{AID_KINDS[a.kind].bias_prefix}{i + 1}", 0.0), AID_KINDS[a.kind].mount)
+            for a in aids
+            for i in a.components
+        ]
+        self.bm = np.array([aid_bias.get(f"bm{j}", 0.0) for j in (1, 2, 3)])
+        self.X = np.empty((steps + 1, 18))
+        self.J = np.empty((steps + 1, 6 + len(self.rows)))
+
+    def __call__(self, k: int, t: float, y: np.ndarray) -> None:
+        """Store sample k.
+
+        Parameters
+        ----------
+        k : int
+            Sample index.
+        t : float
+            Its time, s.
+        y : (15,) array
+            The state (:class:`Dynamics`).
+        """
+        b, sensors = self.dyn.base, self.dyn.sensors
+        dq, dp, C = self.dyn.errors(y)
+        beta = Rotation.from_matrix(C).as_rotvec()
+        self.X[k] = np.concatenate([dq, dp, beta, self.g, sensors.v(t), sensors.f(t)])
+        # J^q = q^ - q, J^p = p^ - w x q, computed without forming q^ (round-off free)
+        self.J[k, :3] = dq + (C - np.eye(3)) @ b.q
+        self.J[k, 3:6] = dp + (C - np.eye(3)) @ b.p
+        Mk = self.orient(t)
+        for r, (i, bias, mount) in enumerate(self.rows, start=6):
+            self.J[k, r] = beta[i] + bias
+            if mount:
+                self.J[k, r] += Mk[i] @ self.bm  # mount bias, turning with the IMU
+
+
+def _integrate(dyn: Dynamics, y: np.ndarray, steps: int, nsub: int, dt: float, h: float, orient, st, record) -> None:
+    """RK4 from y(0) over ``steps`` sampling steps, recording each sample (and the turns' jumps).
+
+    Parameters
+    ----------
+    dyn : Dynamics
+        The right-hand side; its IMU draws the ARW rate of each RK4 step.
+    y : (15,) array
+        y(0).
+    steps : int
+        K.
+    nsub : int
+        RK4 steps per sampling step.
+    dt, h : float
+        RK4 and sampling steps, s (h = nsub dt).
+    orient : callable
+        ``t -> (3, 3)``, held over each RK4 step at its start.
+    st : (3,) array or None
+        The turns' gyro scale factors: at a sample where the orientation changes, C jumps
+        (:meth:`Dynamics.turn`); None: no jumps.
+    record : callable
+        ``(k, t, y) -> None``, called at each sample k = 0..K.
+    """
+    record(0, 0.0, y)
+    t = 0.0
+    for k in range(1, steps + 1):
+        for _ in range(nsub):
+            M = orient(t)
+            y = _rk4_step(dyn.rhs, t, y, dt, M, dyn.imu.rate_noise(dt))
+            t += dt
+        t = k * h
+        if st is not None:
+            Mn = orient(t)
+            if np.any(Mn != M):
+                y = dyn.turn(y, M, Mn, st)
+        record(k, t, y)
+
+
+def _subtract_gnss_position_error(J: np.ndarray, e: np.ndarray, w: np.ndarray) -> None:
+    """A GNSS position error e in the residuals, in place: q_gnss = q + e, and p_gnss = w x q_gnss.
+
+    Parameters
+    ----------
+    J : (K+1, 6 + a) array
+        Residuals, m and m/s first.
+    e : (K+1, 3) array
+        Position error, m.
+    w : (3,) array
+        Earth rate, rad/s.
+    """
+    J[:, :3] -= e
+    J[:, 3:6] -= e @ skew(w).T
+
+
+def _add_white_noise(J: np.ndarray, rng, sigma_q, w: np.ndarray, aids: tuple) -> None:
+    """The GNSS white noise n ~ N(0, sigma_q^2) and the aids' white noise, in place.
+
+    Parameters
+    ----------
+    J : (K+1, 6 + a) array
+        Residuals.
+    rng : numpy.random.Generator
+        Draws n, then the aid rows.
+    sigma_q : (3,) sequence
+        GNSS position sigma, m.
+    w : (3,) array
+        Earth rate, rad/s.
+    aids : tuple of Aid
+        Their sigma, rad, per component.
+    """
+    n = rng.standard_normal((len(J), 3)) * np.array(sigma_q)
+    _subtract_gnss_position_error(J, n, w)
+    na = J.shape[1] - 6
+    if na:
+        J[:, 6:] += rng.standard_normal((len(J), na)) * np.array([a.sigma for a in aids for _ in a.components])
+
+
+def _add_aid_markov(J: np.ndarray, rng, aids: tuple, h: float, info: dict) -> None:
+    """The aids' Gauss-Markov errors, in place: exact AR(1) on the grid, stationary from t = 0.
+
+    Parameters
+    ----------
+    J : (K+1, 6 + a) array
+        Residuals.
+    rng : numpy.random.Generator
+        A generator of their own (the white noises keep their draws).
+    aids : tuple of Aid
+        Those with ``markov`` (sigma, rad; ``markov_tau``, s) get it.
+    h : float
+        Sampling step, s.
+    info : dict
+        Receives each error under its state names (``ca1..3``), (K+1,) rad.
+    """
+    r = 6
+    for a in aids:
+        if a.markov:
+            c = _gauss_markov(rng, a.markov, np.exp(-h / a.markov_tau), len(J), len(a.components))
+            J[:, r : r + len(a.components)] += c
+            for nm, col in zip(a.markov_names, c.T):
+                info[nm] = col
+        r += len(a.components)
+
+
+def _add_imu_gnss_errors(J: np.ndarray, imu: ImuTruth, rng, w: np.ndarray, h: float) -> np.ndarray:
+    """The Gauss-Markov GNSS position error b (q_gnss = q + n + b) and the GNSS velocity noise, in place.
+
+    Parameters
+    ----------
+    J : (K+1, 6 + a) array
+        Residuals.
+    imu : ImuTruth
+        ``gnss_sigma`` (m), ``gnss_tau`` (s), ``gnss_b0`` (m), ``gnss_velocity`` (m/s).
+    rng : numpy.random.Generator
+        The IMU's generator (after the ARW draws).
+    w : (3,) array
+        Earth rate, rad/s.
+    h : float
+        Sampling step, s.
+
+    Returns
+    -------
+    (K+1, 3) array
+        b, m (zeros without ``gnss_sigma``).
+    """
+    b = np.zeros((len(J), 3))
+    if imu.gnss_sigma:  # exact AR(1) of the Gauss-Markov process on the grid
+        b0 = None if imu.gnss_b0 is None else _vec3("gnss_b0", imu.gnss_b0)
+        b = _gauss_markov(rng, imu.gnss_sigma, np.exp(-h / imu.gnss_tau), len(J), 3, b0)
+        _subtract_gnss_position_error(J, b, w)
+    if imu.gnss_velocity:
+        J[:, 3:6] -= imu.gnss_velocity * rng.standard_normal((len(J), 3))
+    return b
 
 
 def simulate(
@@ -222,193 +502,35 @@ def simulate(
     seed = check_seed(seed)
     if form not in ("error", "physical"):
         raise ValueError(f"form must be 'error' or 'physical', got {form!r}")
-    h = check_positive("h", exp.h if h is None else h)
-    T = check_finite("T", T)
-    if T < h:
-        raise ValueError(f"T must be >= h = {h} s (horizon shorter than one step), got {T}")
-    dt = min(h, 5.0) if dt is None else check_positive("dt", dt)
-    nsub = int(round(h / dt))
-    if nsub < 1 or abs(nsub * dt - h) > 1e-9 * h:
-        raise ValueError(f"dt must divide h = {h} s, got dt = {dt}")
-    dt = h / nsub
+    h, T, dt, nsub = _time_grid(exp, T, h, dt)
     dq0, dp0, beta0, g = (_vec3(n, a) for n, a in (("dq0", dq0), ("dp0", dp0), ("beta0", beta0), ("g", g)))
     sensors = sensors or SensorErrors.decaying(exp, v0, f0)
     aids = check_aids(aids)
     aid_bias = dict(aid_bias or {})
-    if orientation is None:
-
-        def orient(t):
-            return np.eye(3)
-    else:
-        orient = orientation.at if hasattr(orientation, "at") else orientation
-
-    if field not in ("central", "normal"):
-        raise ValueError(f"field must be 'central' or 'normal', got {field!r}")
-    w, q, p = fixed_base_vectors(exp)
-    gm = exp.site.gm
-    if field == "normal":
-        nf = normal_field(exp.site.latitude, 0.0)
-        q = nf.q.copy()
-        p = np.cross(w, q)
-
-        def G0f(gm, r):
-            return nf.gravitation(r)
-    else:
-        G0f = _central
-    Om = -skew(w)
-    G_true = G0f(gm, q) - g
-    F_true = -G_true - Om @ p
-    if imu is not None and not isinstance(imu, ImuTruth):
-        raise ValueError(f"imu must be an ImuTruth or None, got {type(imu).__name__}")
-    sa = _vec3("imu accel_scale", imu.accel_scale) if imu is not None else np.zeros(3)
-    sg = _vec3("imu gyro_scale", imu.gyro_scale) if imu is not None else np.zeros(3)
-    arw = float(imu.arw) if imu is not None else 0.0
-    irng = np.random.default_rng(imu.seed if imu is not None else 0)
-
-    def vf(t, M, C, vx):
-        """Gyro and accelerometer errors in ou: eq. (6)'s, plus scale factors and the ARW rate vx."""
-        v = M @ (sensors.v(t) + sg * (M.T @ w) + vx)
-        f = M @ (sensors.f(t) + sa * (M.T @ (C @ F_true)))
-        return v, f
-
-    def G_hat(C, qhat):
-        if gravity == "true-position":
-            return G0f(gm, C @ q)
-        if gravity == "computed":
-            return G0f(gm, qhat)
-        return G0f(gm, q)
-
-    if form == "error":
-
-        def rhs(t, y, M, vx):
-            dq, dp, C = y[:3], y[3:6], y[6:].reshape(3, 3)
-            v, f = vf(t, M, C, vx)
-            Cq, Cp = C @ q, C @ p
-            ddq = Om @ dq + dp + cross3(Cq, v)
-            ddp = Om @ dp + cross3(Cp, v) + (G_hat(C, Cq + dq) - C @ G_true) + f
-            dC = (Om + skew(v)) @ C - C @ Om
-            return np.concatenate([ddq, ddp, dC.ravel()])
-
-        C0 = Rotation.from_rotvec(beta0).as_matrix()
-        y = np.concatenate([dq0, dp0, C0.ravel()])
-    else:
-
-        def rhs(t, y, M, vx):
-            qh, ph, C = y[:3], y[3:6], y[6:].reshape(3, 3)
-            v, f = vf(t, M, C, vx)
-            Fh = C @ F_true + f
-            dqh = Om @ qh + ph
-            dph = Om @ ph + G_hat(C, qh) + Fh
-            dC = (Om + skew(v)) @ C - C @ Om
-            return np.concatenate([dqh, dph, dC.ravel()])
-
-        C0 = Rotation.from_rotvec(beta0).as_matrix()
-        y = np.concatenate([C0 @ q + dq0, C0 @ p + dp0, C0.ravel()])
-
+    orient = _orientation(orientation)
+    base = fixed_base(exp, g, field)
+    dyn = Dynamics(base, sensors, imu_realisation(imu), gravity, form)
+    y = dyn.initial_state(dq0, dp0, beta0)
     K = int(np.floor(T / h + 1e-9))
-    seed = check_seed(seed)
     check_budget(
         f"T = {T:g} s (h = {h:g} s, dt = {dt:g} s)",
         *_simulate_cost(K, nsub, len(aids)),
         "ask for a shorter T or a longer step h",
     )
-    ts = h * np.arange(K + 1)
-    X = np.empty((K + 1, 18))
-    na = sum(len(a.components) for a in aids)
-    Jc = np.empty((K + 1, 6 + na))
-
-    def record(k, t, y):
-        C = y[6:].reshape(3, 3)
-        if form == "error":
-            dq, dp = y[:3], y[3:6]
-        else:
-            dq, dp = y[:3] - C @ q, y[3:6] - C @ p
-        beta = Rotation.from_matrix(C).as_rotvec()
-        X[k] = np.concatenate([dq, dp, beta, g, sensors.v(t), sensors.f(t)])
-        # J^q = q^ - q, J^p = p^ - w x q, computed without forming q^ (round-off free)
-        Jc[k, :3] = dq + (C - np.eye(3)) @ q
-        Jc[k, 3:6] = dp + (C - np.eye(3)) @ p
-        r = 6
-        Mk = orient(t)
-        bm = np.array([aid_bias.get(f"bm{j}", 0.0) for j in (1, 2, 3)])
-        for a in aids:
-            for i in a.components:
-                Jc[k, r] = beta[i] + aid_bias.get(f"{AID_KINDS[a.kind].bias_prefix}{i + 1}", 0.0)
-                if AID_KINDS[a.kind].mount:
-                    Jc[k, r] += Mk[i] @ bm  # mount bias, turning with the IMU
-                r += 1
-
-    def turn(y, M_prev, M_next):
-        """The attitude jump of a finite turn: C -> expm([d x]) C, d = theta M diag(S^g) n (ox)."""
-        n_ox, kq = turn_between(np.rint(M_prev).astype(int), np.rint(M_next).astype(int))
-        if kq == 0:
-            return y
-        d = (kq * np.pi / 2) * (M_prev @ (st * (M_prev.T @ np.array(n_ox, dtype=float))))
-        C = y[6:].reshape(3, 3)
-        Cn = Rotation.from_rotvec(d).as_matrix() @ C
-        y = y.copy()
-        if form == "error":  # q^, p^ unchanged: dq = q^ - C q moves with C
-            y[:3] += (C - Cn) @ q
-            y[3:6] += (C - Cn) @ p
-        y[6:] = Cn.ravel()
-        return y
-
-    # the turns' own scale factors where the IMU has them (ImuErrors.turn_scale), else the Earth-rate ones
-    st = sg if imu is None or imu.turn_scale is None else _vec3("imu turn_scale", imu.turn_scale)
+    st = turn_scale(imu, dyn.imu.sg)
     jumps = imu is not None and imu.turn_jumps and np.any(st) and orientation is not None
-    record(0, 0.0, y)
-    t = 0.0
-    for k in range(1, K + 1):
-        for _ in range(nsub):
-            M = orient(t)
-            vx = irng.standard_normal(3) * (arw / np.sqrt(dt)) if arw else np.zeros(3)
-            k1 = rhs(t, y, M, vx)
-            k2 = rhs(t + dt / 2, y + dt / 2 * k1, M, vx)
-            k3 = rhs(t + dt / 2, y + dt / 2 * k2, M, vx)
-            k4 = rhs(t + dt, y + dt * k3, M, vx)
-            y = y + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-            t += dt
-        t = k * h
-        if jumps:
-            Mn = orient(t)
-            if np.any(Mn != M):
-                y = turn(y, M, Mn)
-        record(k, t, y)
+    record = _Recorder(dyn, g, K, orient, aids, aid_bias)
+    _integrate(dyn, y, K, nsub, dt, h, orient, st if jumps else None, record)
 
+    Jc = record.J
     J = Jc.copy()
     if gnss_noise:
-        rng = np.random.default_rng(seed)
-        n = rng.standard_normal((K + 1, 3)) * np.array(exp.gnss.sigma_q)
-        J[:, :3] -= n  # q_gnss = q + n
-        J[:, 3:6] -= n @ skew(w).T  # p_gnss = w x q_gnss
-        if na:
-            J[:, 6:] += rng.standard_normal((K + 1, na)) * np.array([a.sigma for a in aids for _ in a.components])
+        _add_white_noise(J, np.random.default_rng(seed), exp.gnss.sigma_q, base.w, aids)
     info = {"dt": dt, "form": form, "integrator": "RK4, fixed step"}
     if gnss_noise and any(a.markov for a in aids):
-        # the aids' Gauss-Markov errors: exact AR(1) on the grid, from a generator of their own
-        # (the white noises above keep their draws), stationary from t = 0
-        mrng, r = np.random.default_rng((seed, 7)), 6
-        for a in aids:
-            if a.markov:
-                c = np.empty((K + 1, len(a.components)))
-                phi = np.exp(-h / a.markov_tau)
-                c[0] = a.markov * mrng.standard_normal(len(a.components))
-                for k in range(1, K + 1):
-                    c[k] = phi * c[k - 1] + a.markov * np.sqrt(1 - phi**2) * mrng.standard_normal(len(a.components))
-                J[:, r : r + len(a.components)] += c
-                for nm, col in zip(a.markov_names, c.T):
-                    info[nm] = col
-            r += len(a.components)
+        _add_aid_markov(J, np.random.default_rng((seed, 7)), aids, h, info)
     if imu is not None:
-        b = np.zeros((K + 1, 3))
-        if imu.gnss_sigma:  # exact AR(1) of the Gauss-Markov process on the grid
-            a_ = np.exp(-h / imu.gnss_tau)
-            b[0] = imu.gnss_sigma * irng.standard_normal(3) if imu.gnss_b0 is None else _vec3("gnss_b0", imu.gnss_b0)
-            for k in range(1, K + 1):
-                b[k] = a_ * b[k - 1] + imu.gnss_sigma * np.sqrt(1 - a_**2) * irng.standard_normal(3)
-            J[:, :3] -= b  # q_gnss = q + n + b
-            J[:, 3:6] -= b @ skew(w).T
-        if imu.gnss_velocity:
-            J[:, 3:6] -= imu.gnss_velocity * irng.standard_normal((K + 1, 3))
-        info.update(cq=-b, sa=sa, sg=sg)
-    return SimulationResult(t=ts, x=X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity, info=info)
+        b = _add_imu_gnss_errors(J, imu, dyn.imu.rng, base.w, h)
+        info.update(cq=-b, sa=dyn.imu.sa, sg=dyn.imu.sg)
+    ts = h * np.arange(K + 1)
+    return SimulationResult(t=ts, x=record.X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity, info=info)

@@ -28,6 +28,37 @@ def _vec3(name, x):
     return a
 
 
+def _gauss_markov(rng, sigma, phi, n, size, x0=None):
+    """A stationary first-order Gauss-Markov process on a grid, by its exact AR(1) discretisation
+    x_k = phi x_(k-1) + sigma sqrt(1 - phi^2) w_k.
+
+    Parameters
+    ----------
+    rng : numpy.random.Generator
+        Draws ``size`` normals for x_0 (unless given), then ``size`` per step.
+    sigma : float or (size,) array
+        Stationary sigma, the unit of x.
+    phi : float or (size,) array
+        exp(-step / tau) (dimensionless).
+    n : int
+        Grid points, >= 1.
+    size : int
+        Components.
+    x0 : (size,) array, optional
+        x_0 (default: drawn from the stationary law).
+
+    Returns
+    -------
+    (n, size) array
+    """
+    x = np.empty((n, size))
+    x[0] = sigma * rng.standard_normal(size) if x0 is None else x0
+    s = sigma * np.sqrt(1 - phi**2)
+    for k in range(1, n):
+        x[k] = phi * x[k - 1] + s * rng.standard_normal(size)
+    return x
+
+
 @dataclass(frozen=True)
 class SensorErrors:
     """Gyro errors v(t) (rad/s) and accelerometer errors f(t) (m/s^2) as functions of time.
@@ -112,13 +143,7 @@ def markov_sensor_errors(exp: Experiment, T: float, dt: float, seed: int = 0, v0
         ("f", exp.sensors.lam_f, exp.sensors.sig_f, f0),
     ):
         lam, sig = np.array(lam), np.array(sig)
-        a = np.exp(-lam * dt)
-        s = sig * np.sqrt(1 - a**2)
-        x = np.empty((n, 3))
-        x[0] = sig * rng.standard_normal(3) if x0 is None else _vec3(f"{name}0", x0)
-        for k in range(1, n):
-            x[k] = a * x[k - 1] + s * rng.standard_normal(3)
-        out[name] = x
+        out[name] = _gauss_markov(rng, sig, np.exp(-lam * dt), n, 3, None if x0 is None else _vec3(f"{name}0", x0))
 
     def interp(x):
         return lambda tt: np.array([np.interp(tt, t, x[:, i]) for i in range(3)])
