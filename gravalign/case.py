@@ -44,6 +44,7 @@ True
 
 from __future__ import annotations
 
+from collections import OrderedDict
 from dataclasses import dataclass, field, fields, replace
 
 import numpy as np
@@ -117,6 +118,11 @@ _UPPER = {
     "gnss_velocity": 1e3,
 }
 _LOWER = {"reference": 1e-12, "azimuth": 1e-12}  # white aid sigmas stay > 0
+#: the latest covariance runs of cases (keep=False), by case: a solver's bracket, its margin check
+#: and its headroom search meet the same case more than once (robust_design: 110 runs of 89
+#: cases); a run is a pure function of its frozen case, and its sigmas are read-only
+_RUNS: OrderedDict = OrderedDict()
+_RUNS_KEPT = 64
 
 
 @dataclass(frozen=True)
@@ -377,10 +383,21 @@ class Case:
 
         keep = check_flag("keep", keep)
         self.check_budget(keep=keep)
+        again = not keep and progress is None
+        if again and self in _RUNS:
+            _RUNS.move_to_end(self)
+            return _RUNS[self]
         m = self.model()
         P0 = self.covariance(m.state_names)
         kw = {"progress": progress} if progress is not None else {}
-        return CaseRun(self, m, P0, covariance_run(m, P0, self.steps, form=self.form, keep=keep, **kw))
+        done = CaseRun(self, m, P0, covariance_run(m, P0, self.steps, form=self.form, keep=keep, **kw))
+        if again:
+            done.P0.flags.writeable = False
+            done.run.sigma.flags.writeable = False
+            _RUNS[self] = done
+            while len(_RUNS) > _RUNS_KEPT:
+                _RUNS.popitem(last=False)
+        return done
 
     def prior_marks(self, done: CaseRun | None = None, names=G_NAMES) -> dict:
         """Name -> True where that final sigma is the prior's echo (:mod:`gravalign.kalman`'s
