@@ -254,3 +254,47 @@ def test_observability_refuses_bad_arguments(kw, needle):
 
 def test_observability_accepts_numpy_integer_digits():
     assert observability(ga.Experiment.paper(), dps=np.int64(30), warn=False).dps == 30
+
+
+def test_gramian_krylov_in_arb_is_the_krylov_operator():
+    """The Gramian's Krylov blocks, formed in Arb, are krylov_operator's rows (mpmath products of
+    the same model at the same digits) to the working precision."""
+    import mpmath
+
+    from gravalign._arb import arb_context, arb_to_mpf
+    from gravalign._precision import Precision
+    from gravalign.observability import krylov_operator
+    from gravalign.observability._gramian import _arb_krylov
+
+    exp = ga.Experiment.paper(variant="derived-gradient", latitude=30.0)
+    prec = Precision(120)
+    m = ga.continuous_model(exp, prec, aids=("attitude:1arcsec:mount=5arcsec",))
+    with mpmath.workdps(120), arb_context(120):
+        tau = mpmath.mpf(1) / prec.num(exp.site.earth_rate)
+        ref = krylov_operator(m.F, m.H, tau)
+        got = _arb_krylov(m.F, m.H, tau)
+        assert (got.nrows(), got.ncols()) == (len(ref), m.n)
+        worst = max(
+            abs(arb_to_mpf(got[i, j]) - ref[i][j]) / max(abs(x) for x in ref[i]) if any(ref[i]) else 0
+            for i in range(len(ref))
+            for j in range(m.n)
+        )
+    assert worst < mpmath.mpf(10) ** -100
+
+
+def test_exact_null_space_is_sympys():
+    """exact_rank's null space (python-flint RREF) is the basis sympy's Matrix.nullspace gives,
+    on rank-deficient rational matrices and on the model's own Krylov matrix."""
+    import sympy as sp
+
+    from gravalign.observability._exact import _exact_krylov, _fmpq_mat, _rref_null_space
+
+    rng = np.random.default_rng(3)
+    mats = []
+    for rows, cols, rank in ((6, 5, 3), (4, 7, 2), (5, 5, 5), (3, 4, 0)):
+        A = rng.integers(-4, 5, (rows, rank)) @ rng.integers(-3, 4, (rank, cols)) if rank else np.zeros((rows, cols))
+        mats.append(sp.Matrix(A.tolist()) / 3)
+    mats.append(_exact_krylov(ga.Experiment.paper(latitude=90.0))[0])
+    for M in mats:
+        assert _rref_null_space(_fmpq_mat(M)) == [list(v) for v in M.nullspace()]
+    assert _fmpq_mat(sp.Matrix([[sp.sqrt(2)]])) is None

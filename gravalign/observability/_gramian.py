@@ -31,7 +31,6 @@ from gravalign._precision import ExactPrecision, Precision, working_digits
 from gravalign.aids import check_aids
 from gravalign.budget import ARB_SPEED_FLOOR, arb_speed, check_budget, current_time_limit
 from gravalign.observability._exact import ExactRank
-from gravalign.observability._krylov import krylov_operator
 from gravalign.rotation import parse_rotation
 from gravalign.validation import LOOP_RANGES, check_count, check_digits
 
@@ -139,6 +138,35 @@ def estimate_gramian(orientations: int, periods: int, work: int) -> tuple[float,
     return t, 4 * 2 * 108 * 18 * (64 + work / 2.0) * orientations
 
 
+def _arb_krylov(F, H, tau) -> flint.arb_mat:
+    """:func:`~gravalign.observability.krylov_operator`'s rows H (F tau)^k / k!, k = 0..n-1, in Arb
+    at the current context's precision: one (m n, n) ball matrix (mpmath's object-array products
+    of the same rows were most of an aided table's time).
+
+    Parameters
+    ----------
+    F : (n, n) array of mpf or float
+    H : (m, n) array of mpf or float
+    tau : mpf
+        Time scale, s.
+
+    Returns
+    -------
+    flint.arb_mat, (m n, n)
+    """
+    Ft = to_arb_mat(F) * flint.arb(tau)
+    B = to_arb_mat(H)
+    m, n = B.nrows(), B.ncols()
+    out = flint.arb_mat(m * n, n)
+    for k in range(n):
+        if k:
+            B = (B * Ft) / k
+        for i in range(m):
+            for j in range(n):
+                out[k * m + i, j] = B[i, j]
+    return out
+
+
 def gramian_observability(
     exp: Experiment, rotation=None, aids=(), variant=None, dps: int = 50, periods: int = 1
 ) -> GramianResult:
@@ -183,8 +211,8 @@ def gramian_observability(
         d = prec.num(rot.dwell)
         blocks, babs = [], []
         for m in models:
-            blocks.append(to_arb_mat(np.array(krylov_operator(m.F, m.H, tau), dtype=object)))
-            babs.append(to_arb_mat(np.array(krylov_operator(np.abs(m.F), np.abs(m.H), tau), dtype=object)))
+            blocks.append(_arb_krylov(m.F, m.H, tau))
+            babs.append(_arb_krylov(np.abs(m.F), np.abs(m.H), tau))
         steps = [to_arb_mat(expm(m.F * d, prec)) for m in models] if len(models) > 1 else []
         Phi = flint.arb_mat(n, n)
         for i in range(n):
