@@ -1,7 +1,8 @@
 """Observability in exact rational arithmetic: the proofs behind :mod:`gravalign.observability`.
 
 :func:`exact_rank` forms the Krylov matrix [H; HF; ...; HF^(n-1)] of the model built with
-:class:`~gravalign.ExactPrecision` and lets sympy compute its rank and null space;
+:class:`~gravalign.ExactPrecision` and computes its rank and null space exactly (python-flint's
+rational matrices; sympy where an entry is not rational);
 :func:`latitude_minor` recovers a maximal minor as an exact function of the latitude, which
 proves where (everywhere but the poles) the rank holds.
 """
@@ -56,9 +57,50 @@ def exact_rank(exp: Experiment) -> ExactRank:
     ExactRank
     """
     O, _, m = _exact_krylov(exp)
-    null = O.nullspace()
+    Q = _fmpq_mat(O)
+    if Q is None:  # an entry that is not rational: sympy's own elimination
+        null = [[v[i] for i in range(m.n)] for v in O.nullspace()]
+    else:
+        null = _rref_null_space(Q)
     out = [{m.state_names[i]: str(v[i]) for i in range(m.n) if v[i] != 0} for v in null]
     return ExactRank(rank=m.n - len(null), n=m.n, null_space=out)
+
+
+def _fmpq_mat(M):
+    """A sympy matrix of rationals as python-flint's exact ``fmpq_mat``; None when an entry is
+    not a rational number.
+    """
+    import flint
+    import sympy as sp
+
+    vals = []
+    for v in M:
+        if not isinstance(v, sp.Rational):
+            return None
+        vals.append(flint.fmpq(int(v.p), int(v.q)))
+    return flint.fmpq_mat(M.rows, M.cols, vals)
+
+
+def _rref_null_space(Q) -> list:
+    """A basis of the null space of an ``fmpq_mat`` from its reduced row echelon form, built as
+    sympy's ``Matrix.nullspace`` builds it (one vector per free column, in column order, that
+    column 1 and the pivot columns -RREF[row, free]): the RREF is unique, so the basis is the
+    same; entries as sympy Rationals.
+    """
+    import sympy as sp
+
+    R, rank = Q.rref()
+    n = Q.ncols()
+    pivots = [next(j for j in range(n) if R[i, j] != 0) for i in range(rank)]
+    basis = []
+    for free in (j for j in range(n) if j not in pivots):
+        vec = [sp.Integer(0)] * n
+        vec[free] = sp.Integer(1)
+        for row, col in enumerate(pivots):
+            x = R[row, free]
+            vec[col] = -sp.Rational(int(x.p), int(x.q))
+        basis.append(vec)
+    return basis
 
 
 def _exact_krylov(exp: Experiment, t=None):
@@ -87,6 +129,15 @@ def _exact_det(M):
     entries = [sp.Rational(v) for v in M]
     d = flint.fmpq_mat(M.rows, M.cols, [flint.fmpq(int(v.p), int(v.q)) for v in entries]).det()
     return sp.Rational(int(d.p), int(d.q))
+
+
+def _rank(rows) -> int:
+    """Exact rank of a list of rows of rationals (0 for no rows), by python-flint."""
+    import sympy as sp
+
+    if not rows:
+        return 0
+    return _fmpq_mat(sp.Matrix(rows)).rank()
 
 
 def _interpolate_exactly(pts) -> list:
@@ -141,20 +192,22 @@ def latitude_minor(exp: Experiment) -> dict:
     import sympy as sp
 
     t = sp.Symbol("t")
+    # every entry is rational at a rational t: ranks and determinants in python-flint's exact
+    # rational matrices (sympy's rank of each greedy trial was most of the minor's time)
     O0, nrow, _ = _exact_krylov(exp, sp.Rational(1, 3))
-    r = O0.rank()
-    rows, cur = [], sp.zeros(0, O0.cols)
+    rows_q = [[x for x in O0.row(i)] for i in range(O0.rows)]
+    r = _rank(rows_q)
+    rows, cur = [], []
     for i in range(O0.rows):
-        trial = cur.col_join(O0[i, :])
-        if trial.rank() > cur.rows:
+        if _rank(cur + [rows_q[i]]) > len(cur):
             rows.append(i)
-            cur = trial
+            cur = cur + [rows_q[i]]
         if len(rows) == r:
             break
-    cols, curc = [], sp.zeros(r, 0)
+    cols, curc = [], []
     for j in range(O0.cols):
-        trial = curc.row_join(cur[:, j])
-        if trial.rank() > curc.cols:
+        trial = curc + [[row[j] for row in cur]]
+        if _rank(trial) > len(curc):
             cols.append(j)
             curc = trial
         if len(cols) == r:
