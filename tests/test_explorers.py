@@ -214,6 +214,8 @@ def test_observability_page_shares_one_grid(obs):
     assert shared.to_html() == obs.to_html()
     table = lesson.rank_table(latitudes=lats, variants=("paper", "derived"), grid=grid)
     assert table.markdown() == lesson.rank_table(latitudes=lats, variants=("paper", "derived")).markdown()
+    two = ("paper", "derived")
+    assert lesson.exact_table((0.0, 90.0), two, grid=grid).markdown() == lesson.exact_table((0.0, 90.0), two).markdown()
     sv = lesson.smallest_from_grid(grid, "paper", 3, (0.0, 45.0))
     np.testing.assert_array_equal(sv, smallest_singular_values(ga.Experiment.paper(), (0.0, 45.0)))
     with pytest.raises(ValueError, match="not in the grid"):

@@ -109,8 +109,10 @@ def smallest_from_grid(grid: dict, variant: str, dims: int, latitudes, k: int = 
     return np.array([sorted(grid[(variant, dims, float(lat))].singular_values)[:k] for lat in latitudes])
 
 
-def _exact_cell(e) -> str:
-    num, exa = observability(e, warn=False).rank, exact_rank(e).rank
+def _exact_cell(args) -> str:
+    e, num = args  # num: the 50-digit rank when already known, else None
+    num = observability(e, warn=False).rank if num is None else num
+    exa = exact_rank(e).rank
     return f"{num} / {exa}" + ("" if num == exa else " **≠**")
 
 
@@ -150,24 +152,17 @@ def rank_table(
     missing = [p for p in pts if (str(p[0]), int(p[1]), float(p[2])) not in grid]
     if missing:
         raise ValueError(f"grid must hold every cell of the table; it lacks {missing[:3]}")
-    n = len(latitudes)
     cells = [_rank_cell(grid[(str(v), int(d), float(lat))]) for v, d, lat in pts]
-    keys = [(var, d) for var in variants for d in dims]
-    return Table(heads, [(f"`{var}`", f"{d}D", *cells[k * n : (k + 1) * n]) for k, (var, d) in enumerate(keys)])
+    return Table(heads, _rows(cells, variants, dims, len(latitudes)))
 
 
-def _grid_rows(cell, variants, dims, latitudes, *extra) -> list:
-    """One row per variant and dims: (name, "3D", cell(experiment) for each latitude), the cells
-    mapped over the shared pool.
-    """
-    exps = [Experiment.paper(latitude=lat, variant=var, dims=d) for var in variants for d in dims for lat in latitudes]
-    cells = _map(cell, [(e, *extra) if extra else e for e in exps])
-    n = len(latitudes)
+def _rows(cells, variants, dims, n) -> list:
+    """Table rows (name, "3D", n cells) from cells ordered variant, dims, latitude."""
     keys = [(var, d) for var in variants for d in dims]
     return [(f"`{var}`", f"{d}D", *cells[k * n : (k + 1) * n]) for k, (var, d) in enumerate(keys)]
 
 
-def exact_table(latitudes, variants=VARIANT_NAMES, dims=(3, 2)) -> Table:
+def exact_table(latitudes, variants=VARIANT_NAMES, dims=(3, 2), grid: dict | None = None) -> Table:
     """50-digit rank / exact rational rank per variant, dimension and (rational-trig) latitude.
 
     Parameters
@@ -178,15 +173,25 @@ def exact_table(latitudes, variants=VARIANT_NAMES, dims=(3, 2)) -> Table:
         Model variants.
     dims : sequence of int
         3 and/or 2.
+    grid : dict, optional
+        Results of :func:`observability_grid`: a cell it holds at 50 digits takes its numeric
+        rank from there (the rest are computed).
 
     Returns
     -------
     Table
         One row per variant and dims; ``numeric / exact`` per latitude.
     """
-    return Table(
-        ("variant", "dims", *(f"φ = {x:.2f}°" for x in latitudes)), _grid_rows(_exact_cell, variants, dims, latitudes)
-    )
+    grid = grid or {}
+    items = []
+    for var in variants:
+        for d in dims:
+            for lat in latitudes:
+                r = grid.get((str(var), int(d), float(lat)))
+                known = r.rank if r is not None and r.dps == 50 else None
+                items.append((Experiment.paper(latitude=lat, variant=var, dims=d), known))
+    heads = ("variant", "dims", *(f"φ = {x:.2f}°" for x in latitudes))
+    return Table(heads, _rows(_map(_exact_cell, items), variants, dims, len(latitudes)))
 
 
 def minor_table(variants=VARIANT_NAMES, dims=(3, 2)) -> Table:
