@@ -221,6 +221,63 @@ def _legacy_case(exp, variant, rotation, hours, aids, prior, errors):
     )
 
 
+def _bracket(F, sig, target: float, x0: float, f0: float, floored: bool, lo_x: float, hi_x: float) -> tuple:
+    """Bracket the design root in x = log(sigma): runs of F until one lands on the far side of
+    the target from x0.
+
+    Each guess comes from the variance model sigma_i^2 = a_i + b_i s^2 per component
+    (independent information adds: a floor a_i, and a share of the reference growing like s^2),
+    fitted through the two nearest runs; the guess is pushed 3 % past the predicted root so that
+    it lands on the far side.  Where the fit fails (b_i <= 0), a secant step of slope 1 in
+    log-log, growing at most x8 a time and by at most a factor 20 in sigma.
+
+    Parameters
+    ----------
+    F : callable
+        x -> log(max sigma(g)) - log(target) at sigma = exp(x).
+    sig : callable
+        sigma (rad) -> (3,) sigma(g), m/s^2 (cached runs).
+    target : float
+        m/s^2.
+    x0, f0 : float
+        The first run: x and F(x).
+    floored : bool
+        The perfect reference (x = lo_x) has been run and meets the target.
+    lo_x, hi_x : float
+        The allowed range of x.
+
+    Returns
+    -------
+    (pts, met_at_max) : (list of (x, F(x)), bool)
+        The runs (the last one on the far side unless ``met_at_max``: the target is met even
+        at hi_x, so no reference is needed).
+    """
+    d = -1.0 if f0 > 0 else 1.0
+    pts = [(x0, f0)] + ([(lo_x, F(lo_x))] if floored else [])
+    dx = d * max(1.2 * abs(f0), 0.05)
+    for _ in range(60):
+        runs_ = sorted((p for p in pts if p[0] != lo_x), key=lambda p: abs(p[1]))
+        near = runs_[1] if len(runs_) > 1 else ((lo_x, None) if floored else None)
+        xa = runs_[0][0]
+        pred = _variance_guess(sig, target, xa, near[0]) if near is not None else None
+        if pred is not None:
+            xb = pred + d * 0.03
+        else:
+            xb = xa + dx
+            dx = d * min(2 * abs(dx), 8 * abs(dx), 3.0)
+        xb = min(max(xb, lo_x), hi_x)
+        if xb in [x for x, _ in pts]:
+            xb = min(max(xa + dx, lo_x), hi_x)
+            dx *= 2
+        fb = F(xb)
+        pts.append((xb, fb))
+        if (fb > 0) != (f0 > 0):
+            break
+        if xb == hi_x:  # met even at SIGMA_MAX
+            return pts, True
+    return pts, False
+
+
 def solve_attitude_sigma(
     exp: Experiment | None = None,
     variant: str = "derived-gradient",
@@ -357,34 +414,9 @@ def solve_attitude_sigma(
             )
     elif x0 == hi_x:
         return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
-    # bracket the root.  Each guess comes from the variance model sigma_i^2 = a_i + b_i s^2 per
-    # component (independent information adds: a floor a_i, and a share of the reference growing
-    # like s^2), fitted through the two nearest runs; the guess is pushed 3 % past the predicted
-    # root so that it lands on the far side.  Where the fit fails (b_i <= 0), a secant step of
-    # slope 1 in log-log, growing at most x8 a time and by at most a factor 20 in sigma.
-    d = -1.0 if f0 > 0 else 1.0
-    pts = [(x0, f0)] + ([(lo_x, F(lo_x))] if floor is not None else [])
-    dx = d * max(1.2 * abs(f0), 0.05)
-    for _ in range(60):
-        runs_ = sorted((p for p in pts if p[0] != lo_x), key=lambda p: abs(p[1]))
-        near = runs_[1] if len(runs_) > 1 else ((lo_x, None) if floor is not None else None)
-        xa = runs_[0][0]
-        pred = _variance_guess(sig, target, xa, near[0]) if near is not None else None
-        if pred is not None:
-            xb = pred + d * 0.03
-        else:
-            xb = xa + dx
-            dx = d * min(2 * abs(dx), 8 * abs(dx), 3.0)
-        xb = min(max(xb, lo_x), hi_x)
-        if xb in [x for x, _ in pts]:
-            xb = min(max(xa + dx, lo_x), hi_x)
-            dx *= 2
-        fb = F(xb)
-        pts.append((xb, fb))
-        if (fb > 0) != (f0 > 0):
-            break
-        if xb == hi_x:  # met even at SIGMA_MAX
-            return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
+    pts, met_at_max = _bracket(F, sig, target, x0, f0, floor is not None, lo_x, hi_x)
+    if met_at_max:
+        return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
     a = max(x for x, f in pts if f <= 0)
     b = min(x for x, f in pts if f > 0)
     brentq(F, a, b, xtol=rtol, rtol=4 * np.finfo(float).eps, maxiter=100)
