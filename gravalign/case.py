@@ -44,6 +44,7 @@ True
 
 from __future__ import annotations
 
+import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field, fields, replace
 
@@ -123,6 +124,7 @@ _LOWER = {"reference": 1e-12, "azimuth": 1e-12}  # white aid sigmas stay > 0
 #: cases); a run is a pure function of its frozen case, and its sigmas are read-only
 _RUNS: OrderedDict = OrderedDict()
 _RUNS_KEPT = 64
+_RUNS_LOCK = threading.Lock()  # a thread pool may run cases of one process at once
 
 
 @dataclass(frozen=True)
@@ -384,9 +386,11 @@ class Case:
         keep = check_flag("keep", keep)
         self.check_budget(keep=keep)
         again = not keep and progress is None
-        if again and self in _RUNS:
-            _RUNS.move_to_end(self)
-            return _RUNS[self]
+        if again:
+            with _RUNS_LOCK:
+                if self in _RUNS:
+                    _RUNS.move_to_end(self)
+                    return _RUNS[self]
         m = self.model()
         P0 = self.covariance(m.state_names)
         kw = {"progress": progress} if progress is not None else {}
@@ -394,9 +398,10 @@ class Case:
         if again:
             done.P0.flags.writeable = False
             done.run.sigma.flags.writeable = False
-            _RUNS[self] = done
-            while len(_RUNS) > _RUNS_KEPT:
-                _RUNS.popitem(last=False)
+            with _RUNS_LOCK:
+                _RUNS[self] = done
+                while len(_RUNS) > _RUNS_KEPT:
+                    _RUNS.popitem(last=False)
         return done
 
     def prior_marks(self, done: CaseRun | None = None, names=G_NAMES) -> dict:
