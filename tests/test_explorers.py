@@ -227,3 +227,24 @@ def test_observability_page_shares_one_grid(obs):
         X.observability_explorer(variants=("paper",), dims=(3,), latitudes=(0.0,), results=low)
     with pytest.raises(ValueError, match="lacks"):
         lesson.rank_table(latitudes=(30.0,), grid=grid)
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda L: L.observability_grid("x"),
+        lambda L: L.observability_grid([]),
+        lambda L: L.observability_grid([("paper", 3)]),
+        lambda L: L.observability_grid([("paper", "three", 0.0)]),
+        lambda L: L.observability_grid([("nope", 3, 0.0)]),
+        lambda L: L.rank_table(grid="x"),
+        lambda L: L.exact_table((0.0,), grid=[1]),
+        lambda L: L.smallest_from_grid({"a": 1}, "paper", 3, [0.0]),
+        lambda L: X.observability_explorer(results=[1]),
+    ],
+)
+def test_observability_grid_refuses_what_it_cannot_read(call):
+    from gravalign.lessons import observability as lesson
+
+    with pytest.raises(ValueError, match="points|grid|results|variant"):
+        call(lesson)

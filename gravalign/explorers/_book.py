@@ -136,6 +136,10 @@ def _obs_grid(variants, dims, latitudes, executor=None, results=None) -> dict:
     pts = [dict(variant=v, dims=d, latitude=float(a)) for v in variants for d in dims for a in latitudes]
     keys = [(p["variant"], p["dims"], p["latitude"]) for p in pts]
     if results is not None:
+        if not isinstance(results, dict):
+            raise ValueError(
+                f"results must be a dict (variant, dims, latitude) -> ObservabilityResult, got {type(results).__name__}"
+            )
         missing = [k for k in keys if k not in results]
         if missing:
             raise ValueError(f"results must hold every point of the explorer; they lack {missing[:3]}")

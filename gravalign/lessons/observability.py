@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from gravalign._params import Experiment
-from gravalign.observability import exact_rank, latitude_minor, observability
+from gravalign.observability import ObservabilityResult, exact_rank, latitude_minor, observability
 from gravalign.table import Table
 from gravalign.validation import check_count
 
@@ -77,9 +77,30 @@ def observability_grid(points, dps: int = 50) -> dict:
     dict
         ``(variant, dims, latitude) -> ObservabilityResult``, in the order first given.
     """
-    keys = list(dict.fromkeys((str(v), int(d), float(lat)) for v, d, lat in points))
+    if isinstance(points, (str, bytes, dict)) or not hasattr(points, "__iter__"):
+        raise ValueError(f"points must be a sequence of (variant, dims, latitude), got {points!r:.60}")
+    points = list(points)
+    bad = [p for p in points if not (isinstance(p, (tuple, list)) and len(p) == 3)]
+    if bad or not points:
+        raise ValueError(f"points must be a non-empty sequence of (variant, dims, latitude), got {bad[:1] or points}")
+    try:
+        keys = list(dict.fromkeys((str(v), int(d), float(lat)) for v, d, lat in points))
+    except (TypeError, ValueError):
+        raise ValueError(
+            f"points must hold (variant, dims, latitude) as (str, 2 or 3, deg), got {points[:3]}"
+        ) from None
     exps = [Experiment.paper(latitude=lat, variant=v, dims=d) for v, d, lat in keys]
     return dict(zip(keys, _map(_observe, [(e, dps) for e in exps])))
+
+
+def _check_grid(grid) -> dict:
+    """``grid`` as :func:`observability_grid` returns it, or a clear refusal."""
+    if not isinstance(grid, dict) or not all(isinstance(r, ObservabilityResult) for r in grid.values()):
+        raise ValueError(
+            "grid must be the dict observability_grid returns ((variant, dims, latitude) -> ObservabilityResult), "
+            f"got {type(grid).__name__}"
+        )
+    return grid
 
 
 def smallest_from_grid(grid: dict, variant: str, dims: int, latitudes, k: int = 3) -> np.ndarray:
@@ -103,6 +124,7 @@ def smallest_from_grid(grid: dict, variant: str, dims: int, latitudes, k: int = 
         Ascending in each row (dimensionless).
     """
     k = check_count("k", k, minimum=1)
+    _check_grid(grid)
     missing = [lat for lat in latitudes if (variant, dims, float(lat)) not in grid]
     if missing:
         raise ValueError(f"latitudes {missing} of {variant!r} {dims}D are not in the grid")
@@ -148,7 +170,7 @@ def rank_table(
     """
     heads = ("variant", "dims", *(f"φ = {latitudes[0]:g}°",), *(f"{x:g}°" for x in latitudes[1:]))
     pts = [(v, d, lat) for v in variants for d in dims for lat in latitudes]
-    grid = observability_grid(pts, dps) if grid is None else grid
+    grid = observability_grid(pts, dps) if grid is None else _check_grid(grid)
     missing = [p for p in pts if (str(p[0]), int(p[1]), float(p[2])) not in grid]
     if missing:
         raise ValueError(f"grid must hold every cell of the table; it lacks {missing[:3]}")
@@ -182,7 +204,7 @@ def exact_table(latitudes, variants=VARIANT_NAMES, dims=(3, 2), grid: dict | Non
     Table
         One row per variant and dims; ``numeric / exact`` per latitude.
     """
-    grid = grid or {}
+    grid = {} if grid is None else _check_grid(grid)
     items = []
     for var in variants:
         for d in dims:
