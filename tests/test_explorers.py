@@ -236,6 +236,8 @@ def test_observability_page_shares_one_grid(obs):
         lambda L: L.observability_grid([]),
         lambda L: L.observability_grid([("paper", 3)]),
         lambda L: L.observability_grid([("paper", "three", 0.0)]),
+        lambda L: L.observability_grid([("paper", 2.5, 0.0)]),
+        lambda L: L.observability_grid([("paper", 3, "north")]),
         lambda L: L.observability_grid([("nope", 3, 0.0)]),
         lambda L: L.rank_table(grid="x"),
         lambda L: L.exact_table((0.0,), grid=[1]),

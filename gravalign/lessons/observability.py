@@ -83,6 +83,9 @@ def observability_grid(points, dps: int = 50) -> dict:
     bad = [p for p in points if not (isinstance(p, (tuple, list)) and len(p) == 3)]
     if bad or not points:
         raise ValueError(f"points must be a non-empty sequence of (variant, dims, latitude), got {bad[:1] or points}")
+    bad = [p for p in points if isinstance(p[1], bool) or p[1] not in (2, 3)]
+    if bad:
+        raise ValueError(f"points: dims must be 2 or 3, got {bad[0][1]!r} in {bad[0]}")
     try:
         keys = list(dict.fromkeys((str(v), int(d), float(lat)) for v, d, lat in points))
     except (TypeError, ValueError):
