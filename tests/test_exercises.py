@@ -389,3 +389,41 @@ def test_lg_mu_given_as_mu_is_named_readably():
 def test_no_answer_yet():
     v = E.check("kalman-1", None, strict=False)
     assert not v.right and "no answer yet" in v.message
+
+
+def test_instructor_build_replaces_only_its_own(tmp_path, monkeypatch):
+    """build_beside swaps in a new build only over a _build it wrote (its marker), checked again
+    after the build: one that lost the marker meanwhile is left as it is (the build is faked)."""
+    import types
+
+    sys.path.insert(0, str(ROOT / "book" / "_ext"))
+    import instructor
+
+    root = tmp_path / "root"
+    for c in (*instructor.CACHES, "html"):
+        (root / "_build" / c).mkdir(parents=True)
+
+    def fake(cmd, **kw):
+        html = pathlib.Path(cmd[cmd.index("--path-output") + 1]) / "_build" / "html"
+        html.mkdir(parents=True, exist_ok=True)
+        (html / "index.html").write_text("new")
+        return types.SimpleNamespace(returncode=0, stdout="", stderr="")
+
+    monkeypatch.setattr(instructor.subprocess, "run", fake)
+    out = tmp_path / "out"
+    instructor.build_beside(root, out)
+    (out / "_build" / "html" / "index.html").write_text("old")
+    assert instructor.build_beside(root, out) == out / "_build" / "html"
+    assert (out / "_build" / "html" / "index.html").read_text() == "new"
+    assert [p.name for p in out.iterdir()] == ["_build"]  # no stage or old build left behind
+
+    def taken(cmd, **kw):
+        (out / "_build" / instructor.MARKER).unlink()
+        (out / "_build" / "user.txt").write_text("mine")
+        return fake(cmd, **kw)
+
+    monkeypatch.setattr(instructor.subprocess, "run", taken)
+    with pytest.raises(ValueError, match="changed during the build"):
+        instructor.build_beside(root, out)
+    assert (out / "_build" / "user.txt").read_text() == "mine"
+    assert [p.name for p in out.iterdir()] == ["_build"]

@@ -125,11 +125,16 @@ def build_beside(root, out, warnings_are_errors: bool = True) -> pathlib.Path:
     if proc.returncode != 0:
         shutil.rmtree(out_stage, ignore_errors=True)          # ours: the stage this run made
         raise RuntimeError(f"the instructor build failed ({' '.join(cmd)}):\n{proc.stdout[-4000:]}{proc.stderr[-4000:]}")
-    if target.exists():                                        # ours (marker checked above): replaced
-        old = out / f".instructor-old-{os.getpid()}"
-        target.rename(old)
+    if target.exists():
+        # replaced only if it is still ours (the marker) or an empty folder: checked again here, as
+        # it may have changed during the build; the old one is moved into a fresh folder of our own
+        if not marker.is_file() and (not target.is_dir() or any(target.iterdir())):
+            shutil.rmtree(out_stage, ignore_errors=True)      # ours: the stage this run made
+            raise ValueError(f"out's _build changed during the build and is not ours ({target}): it is left")
+        old = pathlib.Path(tempfile.mkdtemp(prefix=".instructor-old-", dir=out))
+        target.rename(old / "_build")
         (out_stage / "_build").rename(target)
-        shutil.rmtree(old, ignore_errors=True)
+        shutil.rmtree(old, ignore_errors=True)                 # ours: the folder just made, holding our old build
     else:
         (out_stage / "_build").rename(target)
     out_stage.rmdir()
