@@ -137,3 +137,27 @@ def test_a_declared_data_class_with_its_own_setstate_is_refused(tmp_path):
             M.DataUnpickler(io.BytesIO(data)).load()
     finally:
         del core.Sneaky
+
+
+def test_a_declared_data_class_inheriting_a_setstate_is_refused():
+    """An inherited ``__setstate__`` would run on load as well: refused like its own."""
+    import io
+    import pickle
+
+    import gravalign.explorers._core as core
+
+    class Parent:
+        def __setstate__(self, state):
+            raise AssertionError("ran")
+
+    class Heir(Parent):
+        __memo_data__ = True
+
+    Heir.__module__, Heir.__qualname__ = core.__name__, "Heir"
+    core.Heir = Heir
+    try:
+        data = pickle.dumps(object.__new__(Heir))
+        with pytest.raises(pickle.UnpicklingError, match="not allowed"):
+            M.DataUnpickler(io.BytesIO(data)).load()
+    finally:
+        del core.Heir

@@ -80,13 +80,11 @@ class DataUnpickler(pickle.Unpickler):
 def _declared_data(cls) -> bool:
     """True for a library class that declares its pickled state plain data (``__memo_data__``,
     e.g. :class:`gravalign.explorers.Explorer`) and restores it without a method of its own (no
-    ``__setstate__`` or ``__reduce__``: loading sets the instance's attributes, nothing runs).
+    ``__setstate__`` or ``__reduce__``, nor one inherited: loading sets the instance's attributes, nothing runs).
     """
-    return (
-        cls.__dict__.get("__memo_data__") is True
-        and "__setstate__" not in cls.__dict__
-        and "__reduce__" not in cls.__dict__
-        and "__reduce_ex__" not in cls.__dict__
+    own = [k for k in cls.__mro__ if k is not object]  # an inherited method would run as well
+    return cls.__dict__.get("__memo_data__") is True and not any(
+        m in k.__dict__ for k in own for m in ("__setstate__", "__reduce__", "__reduce_ex__")
     )
 
 
