@@ -11,15 +11,16 @@ from __future__ import annotations
 
 import math
 import re
+from functools import partial
 
 import flint
 import numpy as np
 
 from gravalign._arb import arb_context, arb_to_mpf, to_arb_mat
 from gravalign._discretisation import as_schedule
-from gravalign.budget import check_budget, current_time_limit, step_calibration
-from gravalign.kalman._linalg import FilterBreakdown, _check_P0
-from gravalign.kalman._result import FilterRun, _run_memory
+from gravalign.budget import check_budget, step_calibration
+from gravalign.kalman._linalg import FilterBreakdown, _calibrated_cost, _check_P0
+from gravalign.kalman._result import FilterRun
 from gravalign.validation import check_choice, check_count, check_digits
 
 
@@ -72,16 +73,9 @@ def _arb_cost(n: int, m: int, steps: int, keep: bool, digits: int) -> tuple[floa
     while a calibration runs, is estimated at 5 times that floor, without calibrating.  Memory:
     :func:`~gravalign.kalman._result._run_memory`.
     """
-    per = (n / 18.0) ** 3
-    scale = (1 + digits / 100.0) / 1.5 * per
-    floor = steps * MP_STEP_FLOOR * scale
-    cal = None if floor > 10 * current_time_limit() else step_calibration(("mp", False), "mp50", 10, False)
-    if cal is None:
-        t = floor * 5.0
-    else:
-        per_step, setup = cal
-        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale
-    return t, _run_memory(n, m, steps, keep)
+    scale = (1 + digits / 100.0) / 1.5 * (n / 18.0) ** 3
+    calibrate = partial(step_calibration, ("mp", False), "mp50", 10, False)
+    return _calibrated_cost(n, m, steps, keep, scale, MP_STEP_FLOOR, 5.0, calibrate)
 
 
 def _scaled_rcond_lg(S, m: int) -> float:

@@ -11,7 +11,7 @@ what every form raises when S is lost.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, partial
 
 import numpy as np
 from scipy.linalg.lapack import dgeqrf, dtrtrs
@@ -272,13 +272,21 @@ def _float64_cost(form: str, n: int, m: int, steps: int, keep: bool) -> tuple[fl
     is estimated at 15 times that floor (~300 us a step), without calibrating.  Memory:
     :func:`~gravalign.kalman._result._run_memory`.
     """
-    per = (n / 18.0) ** 3
-    scale = max(per, 0.3)
-    floor = steps * FLOAT64_STEP_FLOOR * scale
-    cal = None if floor > 10 * current_time_limit() else step_calibration((form, bool(keep)), form, 200, bool(keep))
+    scale = max((n / 18.0) ** 3, 0.3)
+    calibrate = partial(step_calibration, (form, bool(keep)), form, 200, bool(keep))
+    return _calibrated_cost(n, m, steps, keep, scale, FLOAT64_STEP_FLOOR, 15.0, calibrate)
+
+
+def _calibrated_cost(n, m, steps, keep, scale, step_floor, uncalibrated, calibrate) -> tuple[float, float]:
+    """(seconds, bytes) of a covariance run from its measured per-step cost, as every form's cost
+    estimates it: ``calibrate()`` -> (seconds a step, set-up seconds) or None, times 1.3 with
+    ``keep``, times ``scale``; a run over 10 times the time limit even at ``step_floor`` a step
+    (or one whose calibration is not to be had) is ``uncalibrated`` times that floor, without
+    calibrating.  Memory: :func:`~gravalign.kalman._result._run_memory`.
+    """
+    floor = steps * step_floor * scale
+    cal = None if floor > 10 * current_time_limit() else calibrate()
     if cal is None:
-        t = floor * 15.0
-    else:
-        per_step, setup = cal
-        t = (steps * per_step * (1.3 if keep else 1.0) + setup) * scale
-    return t, _run_memory(n, m, steps, keep)
+        return floor * uncalibrated, _run_memory(n, m, steps, keep)
+    per_step, setup = cal
+    return (steps * per_step * (1.3 if keep else 1.0) + setup) * scale, _run_memory(n, m, steps, keep)
