@@ -58,3 +58,65 @@ def test_every_chapter_is_rendered_and_executed(book_build, chapter):
     if is_notebook(ROOT / f"{chapter}.md"):
         # an executed notebook page carries cell outputs
         assert 'class="cell_output' in html, f"{chapter}: no executed output on the page"
+
+
+def chapter_import_problems(text: str) -> list:
+    """What breaks the chapters' import rule (README, "Where things go") in a MyST chapter's text.
+
+    The rule: the first code cell starts with the chapter's one import line, ``import gravalign
+    as ga``; every name of the library is reached through ``ga`` (``ga.lessons.<chapter>`` for
+    the chapter's plumbing), so no other cell imports from ``gravalign`` or the display plumbing
+    of IPython (``ga.lessons.show`` holds it); a tool of the reader's own (numpy, sympy,
+    warnings) is imported in the cell that first uses it, never in the first cell.
+    """
+    import ast
+
+    import jupytext
+
+    nb = jupytext.reads(text, fmt="md:myst")
+    cells = [c for c in nb.cells if c.cell_type == "code"]
+    if not cells:
+        return []
+    problems = []
+    for k, cell in enumerate(cells):
+        code = "\n".join(line for line in cell.source.splitlines() if not line.lstrip().startswith(("%", "!")))
+        tree = ast.parse(code)
+        imports = [n for n in ast.walk(tree) if isinstance(n, (ast.Import, ast.ImportFrom))]
+        for node in imports:
+            mods = [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
+            line = ast.get_source_segment(code, node)
+            one_line = k == 0 and node is tree.body[0] and line == "import gravalign as ga"
+            if one_line:
+                continue
+            if k == 0:
+                problems.append(f"first cell: {line!r} besides the one import line")
+            elif any(m == "gravalign" or m.startswith(("gravalign.", "IPython")) for m in mods):
+                problems.append(f"cell {k + 1}: {line!r} (reach it through ga)")
+        if k == 0 and not (tree.body and ast.get_source_segment(code, tree.body[0]) == "import gravalign as ga"):
+            problems.append("first cell: does not start with 'import gravalign as ga'")
+    return problems
+
+
+@pytest.mark.parametrize("chapter", [f for f in toc_files() if is_notebook(ROOT / f"{f}.md")])
+def test_a_chapter_imports_the_library_once(chapter):
+    assert chapter_import_problems((ROOT / f"{chapter}.md").read_text()) == []
+
+
+def test_the_import_rule_sees_what_breaks_it():
+    head = (
+        "---\njupytext:\n  text_representation:\n    format_name: myst\n"
+        "kernelspec:\n  display_name: Python 3\n  language: python\n  name: python3\n---\n"
+    )
+
+    def chapter(*cells):
+        return head + "".join(f"\n```{{code-cell}} ipython3\n{c}\n```\n" for c in cells)
+
+    good = chapter("%matplotlib inline\nimport gravalign as ga\nlesson = ga.lessons.kalman", "import numpy as np")
+    assert chapter_import_problems(good) == []
+    assert chapter_import_problems(chapter("import numpy as np\nimport gravalign as ga")) != []
+    assert chapter_import_problems(chapter("import gravalign as ga\nimport numpy as np")) != []
+    assert chapter_import_problems(chapter("import gravalign as ga", "from gravalign.lessons import check")) != []
+    nested = "for i in (1,):\n    from gravalign import units"
+    assert chapter_import_problems(chapter("import gravalign as ga", nested)) != []
+    assert chapter_import_problems(chapter("import gravalign as ga", "from IPython.display import Markdown")) != []
+    assert chapter_import_problems(chapter("from gravalign import lessons")) != []

@@ -22,7 +22,7 @@ import gravalign.lessons
 from gravalign.lessons import exercises as E
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
-PREAMBLE = "import numpy as np\nimport gravalign as ga\nfrom gravalign.observability import observability, exact_rank\n"
+PREAMBLE = "import gravalign as ga\n"  # the chapters' one import line: a solution needs nothing else
 
 
 def _solution_cells(chapter):

@@ -1,7 +1,8 @@
 """The chapters' plumbing (as Labbe's book keeps it in ``kf_book/*_internal.py``): one module
 per chapter that turns the library's studies into the chapter's tables (a
 :class:`~gravalign.table.Table`), its glue and its exercises, so that a chapter cell is one call
-and the numbers have one source.
+and the numbers have one source.  A chapter imports only ``import gravalign as ga``, in its first
+cell, and reaches its module as ``ga.lessons.<chapter>``.
 
 The rule (README, "Where things go"): a study that a second caller reuses -- another chapter, a
 test, another module of the library -- lives in its room (:mod:`gravalign.experiments`,

@@ -12,6 +12,8 @@ from gravalign._params import Experiment
 from gravalign._prior import Prior
 from gravalign.experiments import g_sigma
 from gravalign.kalman import covariance_run
+from gravalign.lessons.memo import memo
+from gravalign.lessons.show import figure, value
 from gravalign.table import Table
 from gravalign.units import ARCSEC, MGAL
 
@@ -26,6 +28,12 @@ __all__ = [
     "error_budget",
     "budget_table",
     "grade_table",
+    "run",
+    "precision_table",
+    "consistency_figure",
+    "latitude_sweeps",
+    "grades",
+    "error_budget_figure",
 ]
 
 
@@ -296,3 +304,132 @@ def grade_table(points: dict) -> Table:
         [(k, p["g1"] / MGAL, p["g2"] / MGAL, p["g3"] / MGAL) for k, p in points.items()],
         ("", ".3g", ".3g", ".3g"),
     )
+
+
+# --- the chapter's stored runs: each is the library call its docstring names, through
+# gravalign.lessons.memo.memo (the build computes and stores it, a live notebook loads it)
+
+
+def run(exp: Experiment, **kwargs):
+    """:func:`gravalign.experiments.run_experiment` of ``exp`` (keywords passed on), stored.
+
+    Parameters
+    ----------
+    exp : Experiment
+    **kwargs
+        ``hours``, ``seed``, ``prior``, ``truth``, ... of ``run_experiment``.
+
+    Returns
+    -------
+    gravalign.experiments.KalmanResult
+    """
+    from gravalign.experiments import run_experiment
+
+    return memo(run_experiment, exp, **kwargs)
+
+
+def precision_table(exp: Experiment, steps: int = 4320) -> Table:
+    """:func:`precision_study`, stored; glues ``sqrt-rel`` (the square-root form's largest
+    relative difference of sigma from the 50-digit reference).
+
+    Parameters
+    ----------
+    exp : Experiment
+    steps : int
+        Filter steps.
+
+    Returns
+    -------
+    Table
+    """
+    prec = memo(precision_study, exp, steps=steps)
+    value("sqrt-rel", max(row[2] for row in prec.rows if row[1] == "sqrt"))
+    return prec
+
+
+def consistency_figure(dm, exp: Experiment, steps: int = 180, runs: int = 500, seed: int = 1) -> Consistency:
+    """A seeded Monte Carlo of eq. (8) from the default prior (:func:`gravalign.kalman.monte_carlo`,
+    stored), its :func:`consistency`, and the figure ``nees-nis`` glued.
+
+    Parameters
+    ----------
+    dm : gravalign.DiscreteModel
+    exp : Experiment
+        For the prior's covariance.
+    steps, runs, seed : int
+        Of the Monte Carlo.
+
+    Returns
+    -------
+    Consistency
+    """
+    from gravalign.figures import nees_nis_plot
+    from gravalign.kalman import monte_carlo
+
+    mc = memo(monte_carlo, dm, Prior().covariance(exp, dm.state_names), steps=steps, runs=runs, seed=seed)
+    cons = consistency(mc)
+    figure("nees-nis", nees_nis_plot(mc, cons))
+    return cons
+
+
+def latitude_sweeps(latitudes, exp: Experiment, hours: float = 24.0, variants=("paper", "derived")) -> dict:
+    """:func:`gravalign.experiments.latitude_sweep` of each variant, stored, on the shared pool
+    (both cores; spawned workers: never a forked kernel).
+
+    Parameters
+    ----------
+    latitudes : sequence of float
+        deg.
+    exp : Experiment
+        The base experiment.
+    hours : float
+    variants : sequence of str
+
+    Returns
+    -------
+    dict
+        Variant -> list of :class:`~gravalign.experiments.SweepPoint`.
+    """
+    from gravalign.experiments import latitude_sweep
+    from gravalign.gridmap import shared_pool
+
+    ex = shared_pool()
+    return {v: memo(latitude_sweep, latitudes, base=exp.replace(variant=v), hours=hours, executor=ex) for v in variants}
+
+
+def grades(hours: float = 24.0) -> dict:
+    """:func:`gravalign.experiments.grade_sweep` of the paper's experiment, stored, on the shared pool.
+
+    Parameters
+    ----------
+    hours : float
+
+    Returns
+    -------
+    dict
+        Grade name -> :class:`~gravalign.experiments.SweepPoint`.
+    """
+    from gravalign.experiments import grade_sweep
+    from gravalign.gridmap import shared_pool
+
+    return memo(grade_sweep, hours=hours, executor=shared_pool())
+
+
+def error_budget_figure(exp: Experiment, steps: int = 4320) -> dict:
+    """:func:`error_budget`, stored, with the figure ``error-budget`` glued.
+
+    Parameters
+    ----------
+    exp : Experiment
+    steps : int
+
+    Returns
+    -------
+    dict
+        As :func:`error_budget`.
+    """
+    from gravalign.figures import error_budget_plot
+
+    cases = memo(error_budget, exp, steps=steps)
+    figure("error-budget", error_budget_plot(cases))
+    return cases

@@ -113,12 +113,13 @@ def practice_notebook(nb, chapter: str = ""):
             cells.append(
                 nbformat.v4.new_markdown_cell(
                     f"**Your answer to `{ex_id}`**{unit}: replace `None` below, then run the check. "
-                    f'(The book\'s solution, when you want it: `solution("{ex_id}")` prints it and runs nothing.)'
+                    "(The book's solution, when you want it: "
+                    f'`ga.lessons.solution("{ex_id}")` prints it and runs nothing.)'
                 )
             )
             cells.append(nbformat.v4.new_code_cell(f"answer = None   # your answer to {ex_id}{unit}"))
             cells.append(
-                nbformat.v4.new_code_cell(f'from gravalign.lessons import check, solution\ncheck("{ex_id}", answer)')
+                nbformat.v4.new_code_cell(f'ga.lessons.check("{ex_id}", answer)')  # ga: the chapter's one import
             )
     nb.cells = cells
     for i, cell in enumerate(nb.cells):  # deterministic ids (nbformat draws random ones)

@@ -5,6 +5,10 @@ nonlinear-truth runs and the inu comparison go to the process pool the whole ses
 (:func:`gravalign.gridmap.shared_pool`, both cores) while the chapter reads on; each section then
 collects what it needs by name.  Every job goes through :func:`gravalign.lessons.memo.memo`: the
 book's build computes and stores it, a live notebook of the same library loads it.
+
+Each later section is one call too (:func:`eigen_table`, :func:`design_solutions`,
+:func:`robust_answer`, ...): it glues the numbers its prose quotes and returns the table its cell
+shows, so the chapter's cells hold no unit conversion and no index into a result.
 """
 
 from __future__ import annotations
@@ -15,6 +19,7 @@ from gravalign._params import Experiment
 from gravalign.case import Case
 from gravalign.gridmap import shared_pool
 from gravalign.lessons.memo import memo
+from gravalign.lessons.show import markdown, values
 from gravalign.realins import (
     TRUTH_CASES,
     aid_table,
@@ -34,9 +39,32 @@ from gravalign.realins import (
     tradeoff,
     truth_nees,
 )
-from gravalign.units import MGAL
+from gravalign.units import ARCSEC, MGAL
 
-__all__ = ["Studies", "start", "tide_residual_table"]
+__all__ = [
+    "Studies",
+    "start",
+    "tide_residual_table",
+    "eigen_table",
+    "gnss_numbers",
+    "prior_echo_table",
+    "truth_table",
+    "nees_table",
+    "longitude_terms",
+    "ambiguity_figure",
+    "deflection_numbers",
+    "separation_figure",
+    "design_figure",
+    "design_solutions",
+    "sensitivity_figure",
+    "tide_numbers",
+    "tide_year_table",
+    "tide_residual_numbers",
+    "plain_answer_numbers",
+    "robust_answer",
+    "markov_figure",
+    "divergence_table",
+]
 
 
 @dataclass
@@ -208,3 +236,515 @@ def tide_residual_table(results: dict, target: float = 1e-6):
         for i in range(len(r.cases))
     ]
     return Table(("schedule", "tide model's error", "median |g_h| (mGal)", "worst", "median |g3|", "worst"), rows)
+
+
+# --- the chapter's sections: each function is one cell; it glues the numbers its prose names
+# (gravalign.lessons.show.values: mGal, arcsec, h or % as each docstring says) and returns
+# the table the cell shows
+
+
+def eigen_table(exp: Experiment):
+    """The psi-angle model's eigen-periods against their closed forms; glues ``psi_rel``,
+    ``schuler_min``, ``foucault_h``, ``vert_efold``.
+
+    Parameters
+    ----------
+    exp : Experiment
+
+    Returns
+    -------
+    IPython.display.Markdown
+        Schuler period (min), Foucault period (h) and vertical e-fold time (s): model and closed form.
+    """
+    from gravalign.realins import eigen_periods, psi_equivalence
+
+    psi, eig = memo(psi_equivalence, exp), memo(eigen_periods, exp)
+    values(
+        {
+            "psi_rel": psi.rel_diff,
+            "schuler_min": eig.schuler_min,
+            "foucault_h": eig.foucault_h,
+            "vert_efold": eig.vertical_efold_s,
+        }
+    )
+    return markdown(
+        f"| quantity | model | closed form |\n|---|---|---|\n"
+        f"| Schuler period (min) | {eig.schuler_min:.4g} | {eig.schuler_closed_min:.4g} |\n"
+        f"| Foucault period (h) | {eig.foucault_h:.4g} | {eig.foucault_closed_h:.4g} |\n"
+        f"| vertical e-fold time (s) | {eig.vertical_efold_s:.4g} | {eig.vertical_closed_s:.4g} |"
+    )
+
+
+def gnss_numbers(table, hours: float = 24.0) -> None:
+    """Glue the GNSS-only numbers of the aid table at ``hours``: ``east_gnss``, ``north_gnss``,
+    ``vert_gnss``, ``derived_g2`` (mGal) and ``tilt_gnss`` (arcsec).
+
+    Parameters
+    ----------
+    table : gravalign.realins.AidTable
+    hours : float
+        One of the table's times, h.
+    """
+    gn = table.row("derived-gradient", "GNSS only")
+    values(
+        {
+            "east_gnss": gn.sigma_g[hours][0] / MGAL,
+            "north_gnss": gn.sigma_g[hours][1] / MGAL,
+            "vert_gnss": gn.sigma_g[hours][2] / MGAL,
+            "derived_g2": table.row("derived", "GNSS only").sigma_g[hours][1] / MGAL,
+            "tilt_gnss": gn.sigma_beta[hours][1] / ARCSEC,
+        }
+    )
+
+
+def prior_echo_table(studies: Studies):
+    """The prior's echo in the GNSS-only sigma(g_h); glues ``echo_1m``, ``echo_100m``,
+    ``cons_default``, ``cons_1e5`` and ``cons_g3`` (sigma(g3) under the consistent prior), mGal.
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    gravalign.table.Table
+    """
+    from gravalign._prior import Prior
+
+    echo = studies.prior_echo
+    cons = memo(Case(exp=studies.exp, prior=Prior(init="consistent")).run)
+    values(
+        {
+            "echo_1m": echo.independent[0] / MGAL,
+            "echo_100m": echo.independent[2] / MGAL,
+            "cons_default": echo.consistent[0] / MGAL,
+            "cons_1e5": echo.consistent[1] / MGAL,
+            "cons_g3": cons.sigma_g[2] / MGAL,
+        }
+    )
+    return echo.table()
+
+
+def truth_table(studies: Studies):
+    """RMS of z over hours 1-3 of each filter against the nonlinear simulator; glues
+    ``dq3_open`` (m: |dq3| after 3 h of the computed-position gravity without aids).
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    gravalign.table.Table
+    """
+    from gravalign.lessons.kalman import z_table
+
+    runs = studies.truth_runs()
+    values({"dq3_open": abs(runs["gradient-gnss"].x[-1, 2])})
+    labelled = {TRUTH_CASES[k].label: r for k, r in runs.items()}
+    return z_table(
+        labelled,
+        ("g1", "g2", "g3", "beta1", "beta2", "beta3", "dq1", "dq3"),
+        start_hours=1.0,
+        header="filter / simulator",
+        code_labels=False,
+    )
+
+
+def nees_table(studies: Studies):
+    """Mean z^2 over the seeds per state, inside the 99 % interval or not; glues ``nees_lo``,
+    ``nees_hi`` (the interval).
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    gravalign.table.Table
+    """
+    from gravalign.table import Table
+
+    nees = studies.nees
+    values({"nees_lo": nees.interval[0], "nees_hi": nees.interval[1]})
+    return Table(
+        ("state", "mean z² (40 seeds)", "inside the 99 % interval"),
+        [(n, f"{nees.mean_z2[n]:.3g}", str(nees.consistent[n])) for n in nees.names],
+    )
+
+
+def longitude_terms(exp: Experiment):
+    """The attitude part of the direction a biased reference leaves, term by term; glues
+    ``lon_angle`` (arcsec from the spin axis) and ``lon_cf`` (relative difference from the
+    closed form).
+
+    Parameters
+    ----------
+    exp : Experiment
+
+    Returns
+    -------
+    IPython.display.Markdown
+    """
+    from gravalign.realins import longitude_direction
+
+    lon = memo(longitude_direction, exp)  # attitude:1arcsec:bias=5arcsec, 30 digits
+    values({"lon_angle": lon.angle_arcsec, "lon_cf": lon.closed_form_diff})
+    return markdown(" + ".join(f"{v:+.3g} {k}" for k, v in lon.null_space[0].items()))
+
+
+def ambiguity_figure(exp: Experiment) -> None:
+    """Glue the figure ``ambiguity`` (g1 against beta2, GNSS only and a 1″ reference) and
+    ``corr_gnss`` (their correlation after 24 h with GNSS only).
+
+    Parameters
+    ----------
+    exp : Experiment
+    """
+    from gravalign.figures import pair_plot
+    from gravalign.lessons.show import figure
+    from gravalign.realins import CONFIGS, pair_study
+
+    amb = memo(pair_study, exp, "g1", "beta2", configs=(CONFIGS["gnss"], CONFIGS["att1"]))
+    figure("ambiguity", pair_plot(amb, "east anomaly g1 and tilt about north β2 (×|G0|), realisable model"))
+    values({"corr_gnss": amb.corr["GNSS only"][-1]})
+
+
+def deflection_numbers(exp: Experiment) -> None:
+    """Glue the horizontal g of a 1″, 5″ and 30″ deflection (``defl_1``, ``defl_5``,
+    ``defl_30``, mGal) and the deflection of 0.1 mGal (``target_arcsec``).
+
+    Parameters
+    ----------
+    exp : Experiment
+    """
+    from gravalign.realins import deflection_mgal, mgal_to_deflection_arcsec
+
+    values(
+        {
+            "defl_1": deflection_mgal(1.0, exp=exp),
+            "defl_5": deflection_mgal(5.0, exp=exp),
+            "defl_30": deflection_mgal(30.0, exp=exp),
+            "target_arcsec": mgal_to_deflection_arcsec(0.1, exp=exp),
+        }
+    )
+
+
+def separation_figure(exp: Experiment) -> None:
+    """Glue the figure ``separation`` (g3 against f3 under three schedules) and ``sep_flip``
+    (sigma(g3) after 24 h with the flip, mGal).
+
+    Parameters
+    ----------
+    exp : Experiment
+    """
+    from gravalign.figures import pair_plot
+    from gravalign.lessons.show import figure
+    from gravalign.realins import AidConfig, pair_study
+
+    rot = (AidConfig("fixed"), AidConfig("z180", "z180:30min"), AidConfig("z180x180", "z180x180:30min"))
+    sep = memo(pair_study, exp, "g3", "f3", configs=rot)
+    figure("separation", pair_plot(sep, "vertical anomaly g3 and vertical accelerometer error f3, realisable model"))
+    values({"sep_flip": sep.sigma_first["z180x180"][-1] / MGAL})
+
+
+def design_figure(studies: Studies, table) -> None:
+    """Glue the figure ``design`` (the attitude-reference and dwell sweeps) and
+    ``vert_rot_max`` (the largest sigma(g3) of the turned designs, mGal).
+
+    Parameters
+    ----------
+    studies : Studies
+    table : gravalign.realins.AidTable
+        For the accelerometers' sigma^f.
+    """
+    from gravalign.figures import design_plot
+    from gravalign.lessons.show import figure
+
+    att, dwell = studies.attitude, studies.dwell
+    figure("design", design_plot(att, dwell, target=1e-6, sigma_f=table.sigma_f))
+    values(
+        {
+            "vert_rot_max": max(att.vertical["z180x180:30min"].max(), dwell.vertical[next(iter(dwell.vertical))].max())
+            / MGAL
+        }
+    )
+
+
+def design_solutions(studies: Studies):
+    """The design solver's answer for each schedule and mount; glues ``a_att``,
+    ``a_att_z180``, ``a_att_fixed``, ``a_att_z180_mount`` (arcsec, rounded down: the printed value
+    meets), ``z180_g3_margin`` (%) and ``fixed_mount_src``.
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    IPython.display.Markdown
+        :func:`gravalign.realins.design_table` of the five designs.
+    """
+    from gravalign.realins import design_table
+
+    sol = memo(solve_attitude_sigma, studies.exp, rotation="z180x180:30min", hours=24.0, target=1e-6)
+    sols = {
+        "z180x180:30min": sol,
+        "z180:30min": studies.design_z180,
+        "fixed IMU": studies.design_fixed,
+        "z180:30min, 5″ mount": studies.design_z180_mount,
+        "fixed IMU, 5″ mount": studies.design_fixed_mount,
+    }
+    values(
+        {
+            "a_att": sol.stated_sigma / ARCSEC,
+            "a_att_z180": sols["z180:30min"].stated_sigma / ARCSEC,
+            "a_att_fixed": sols["fixed IMU"].stated_sigma / ARCSEC,
+            "z180_g3_margin": 100 * (1 - sols["z180:30min"].sigma_g[2] / 1e-6),
+            "a_att_z180_mount": sols["z180:30min, 5″ mount"].stated_sigma / ARCSEC,
+            "fixed_mount_src": sols["fixed IMU, 5″ mount"].limiting_source,
+        }
+    )
+    return markdown(design_table(sols))
+
+
+def sensitivity_figure(studies: Studies) -> None:
+    """Glue the figure ``sensitivity`` and the bars the prose names: ``sf_per_ppm``, ``tie_gh``,
+    ``gm_g3``, ``tide_bias_v``, ``tide_bias_h``, ``arw_gh`` (mGal) and ``tie_closed`` (the
+    closed form of a 0.1″ tie, mGal).
+
+    Parameters
+    ----------
+    studies : Studies
+    """
+    from gravalign.figures import sensitivity_plot
+    from gravalign.lessons.show import figure
+    from gravalign.realins import deflection_mgal
+
+    sens = studies.sensitivity
+    figure("sensitivity", sensitivity_plot(sens))
+    values(
+        {
+            "sf_per_ppm": sens.bar("accel_sf").sigma_v / MGAL,
+            "tie_gh": sens.bar("tie").sigma_h / MGAL,
+            "tie_closed": deflection_mgal(0.1, exp=studies.exp),
+            "gm_g3": sens.bar("gnss_markov").sigma_v / MGAL,
+            "tide_bias_v": sens.bar("tide").bias_v / MGAL,
+            "tide_bias_h": sens.bar("tide").bias_h / MGAL,
+            "arw_gh": sens.bar("arw").sigma_h / MGAL,
+        }
+    )
+
+
+def tide_numbers(studies: Studies) -> None:
+    """Glue the tide's peaks at the site (``tide_v``, ``tide_h``) and the bias it leaves in g3
+    through z180:30min (``tide_z180_v``), mGal.
+
+    Parameters
+    ----------
+    studies : Studies
+    """
+    from gravalign.gravity import tide_peaks
+
+    tp, tz = tide_peaks(studies.exp.site.latitude), studies.tide_z180
+    values(
+        {
+            "tide_v": tp.vertical / MGAL,
+            "tide_h": tp.horizontal / MGAL,
+            "tide_z180_v": abs(tz.final_error[2]) / MGAL,
+        }
+    )
+
+
+def _residual_years(studies: Studies) -> dict:
+    """Schedule -> :class:`~gravalign.realins.TideResidualYear` (ground-tied, 52 starts of
+    2020), for :func:`tide_year_table` and :func:`tide_residual_numbers`.
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    dict
+        ``"z180x180"`` and ``"z180"``.
+    """
+    return {"z180x180": studies.tide_residual_flip, "z180": studies.tide_residual_z180}
+
+
+def tide_year_table(studies: Studies):
+    """The unmodelled tide's bias over the year, per schedule and frame; glues
+    ``ty_flip_worst_h``, ``ty_star_worst_h``, ``ty_z180_worst_v``, ``ty_z180_median_v`` (mGal).
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    gravalign.table.Table
+        Median and worst |bias| of g_h and g3 over the start dates, mGal.
+    """
+    from gravalign.table import Table
+
+    tr = _residual_years(studies)
+    ty = {
+        "z180x180, ground-tied": tr["z180x180"].unmodelled(),
+        "z180x180, star-referenced": studies.tide_year_flip_star,
+        "z180, ground-tied": tr["z180"].unmodelled(),
+    }
+    values(
+        {
+            "ty_flip_worst_h": ty["z180x180, ground-tied"].worst_h / MGAL,
+            "ty_star_worst_h": ty["z180x180, star-referenced"].worst_h / MGAL,
+            "ty_z180_worst_v": ty["z180, ground-tied"].worst_v / MGAL,
+            "ty_z180_median_v": ty["z180, ground-tied"].median_v / MGAL,
+        }
+    )
+    return Table(
+        ("schedule, horizontal referred to", "median |bias g_h| (mGal)", "worst", "median |bias g3|", "worst"),
+        [
+            (
+                k,
+                f"{y.median_h / MGAL:.3g}",
+                f"{y.worst_h / MGAL:.3g}",
+                f"{y.median_v / MGAL:.3g}",
+                f"{y.worst_v / MGAL:.3g}",
+            )
+            for k, y in ty.items()
+        ],
+    )
+
+
+def tide_residual_numbers(studies: Studies):
+    """What a subtracted tide model leaves; glues ``tr_perm_h``, ``tr_perm_v`` (the permanent
+    tide's part), ``tr_coast_h``, ``tr_coast_v`` (coastal loading), ``tr_love_v`` (a Love-number
+    error) and ``tr_clock`` (a clock error), mGal.
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    gravalign.table.Table
+        :func:`tide_residual_table` of both schedules.
+    """
+    tr = _residual_years(studies)
+    values(
+        {
+            "tr_perm_h": abs(tr["z180x180"].permanent[1]) / MGAL,
+            "tr_perm_v": abs(tr["z180x180"].permanent[2]) / MGAL,
+            "tr_coast_h": max(r.case("loading:coastal")["worst_h"] for r in tr.values()) / MGAL,
+            "tr_coast_v": tr["z180"].case("loading:coastal")["worst_v"] / MGAL,
+            "tr_love_v": tr["z180"].case("love")["worst_v"] / MGAL,
+            "tr_clock": max(max(r.case("clock")["worst_h"], r.case("clock")["worst_v"]) for r in tr.values()) / MGAL,
+        }
+    )
+    return tide_residual_table(tr)
+
+
+def plain_answer_numbers(studies: Studies, table, hours: float = 24.0) -> None:
+    """Glue the chapter's plain answers (:func:`gravalign.realins.plain_answers`): ``a_east``,
+    ``a_min_norot``, ``a_min_rot`` (mGal), ``a_min_rot_state``, ``a_meets``, and the best east
+    sigma the data decide, ``a_east_best`` (mGal) with its configuration ``a_east_best_cfg``.
+
+    Parameters
+    ----------
+    studies : Studies
+    table : gravalign.realins.AidTable
+    hours : float
+        One of the table's times, h.
+    """
+    from gravalign.realins import plain_answers
+
+    ans = plain_answers(table, studies.attitude)
+    east = [
+        (r.sigma_g[hours][0], r.config)
+        for r in table.rows
+        if r.variant == "derived-gradient" and not r.prior_limited[hours][0]
+    ]
+    values(
+        {
+            "a_east": ans.east_gnss / MGAL,
+            "a_min_norot": ans.min_no_rotation / MGAL,
+            "a_min_rot": ans.min_rotation / MGAL,
+            "a_min_rot_state": ans.min_rotation_state,
+            "a_meets": ", ".join(k for k, v in ans.meets.items() if v) or "none",
+            "a_east_best": min(east)[0] / MGAL,
+            "a_east_best_cfg": min(east)[1],
+        }
+    )
+
+
+def robust_answer(studies: Studies):
+    """The robust design: glues ``r_tie_max``, ``r_tie``, ``r_sigma`` (arcsec), ``r_sentence``,
+    ``r_margin`` (%), ``r_room`` (the least headroom of a source) and the figure ``tie_tradeoff``.
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    IPython.display.Markdown
+        :func:`gravalign.realins.headroom_table` of the design.
+    """
+    from gravalign.figures import tradeoff_plot
+    from gravalign.lessons.show import figure
+    from gravalign.realins import headroom_table
+
+    robust = studies.robust
+    values(
+        {
+            "r_tie_max": robust.tradeoff.largest / ARCSEC,
+            "r_tie": robust.tie / ARCSEC,
+            "r_sentence": robust.sentence,
+            "r_sigma": robust.solution.stated_sigma / ARCSEC,
+            "r_margin": 100 * robust.solution.margin,
+            "r_room": min(v for k, v in robust.solution.headroom.items() if k != "reference"),
+        }
+    )
+    figure("tie_tradeoff", tradeoff_plot(robust.tradeoff))
+    return markdown(headroom_table(robust.solution))
+
+
+def markov_figure(studies: Studies) -> None:
+    """Glue ``mk_max`` (the largest white sigma beside a 1-h Gauss-Markov reference error,
+    arcsec) and the figure ``markov_tradeoff``.
+
+    Parameters
+    ----------
+    studies : Studies
+    """
+    from gravalign.figures import tradeoff_plot
+    from gravalign.lessons.show import figure
+
+    mk = studies.markov
+    values({"mk_max": mk.largest / ARCSEC})
+    figure("markov_tradeoff", tradeoff_plot(mk))
+
+
+def divergence_table(studies: Studies):
+    """Hours the nonlinear simulator and free-inertial inu stay within tolerance, per injected
+    error and field; glues ``div_central``, ``div_normal`` (the least of each, h).
+
+    Parameters
+    ----------
+    studies : Studies
+
+    Returns
+    -------
+    IPython.display.Markdown
+    """
+    div = studies.divergence  # inu_simulator_divergence(4 h), per injected error
+    values(
+        {
+            "div_central": min(v["central"] for v in div.hours_within.values()),
+            "div_normal": min(v["normal"] for v in div.hours_within.values()),
+        }
+    )
+    return markdown(
+        "| injected error | central field (h) | normal field (h) |\n|---|---|---|\n"
+        + "\n".join(f"| {k} | {v['central']:.3g} | {v['normal']:.3g} |" for k, v in div.hours_within.items())
+    )

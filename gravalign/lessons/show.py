@@ -1,10 +1,10 @@
 """Showing results in a chapter: figures and values glued for MyST (``{glue:figure}``,
-``{glue:text}``) and shown once in a live notebook.
+``{glue:text}``) and shown once in a live notebook, and Markdown text shown as a cell's output.
 """
 
 from __future__ import annotations
 
-__all__ = ["figure", "value"]
+__all__ = ["figure", "value", "values", "markdown"]
 
 
 def figure(name: str, fig):
@@ -57,3 +57,36 @@ def value(name: str, v):
     else:
         glue(name, float(v), display=False)
     return v
+
+
+def markdown(text: str):
+    """A Markdown text as a cell's output (MyST renders it as the page's own Markdown).
+
+    Parameters
+    ----------
+    text : str
+        Markdown, e.g. a table.
+
+    Returns
+    -------
+    IPython.display.Markdown
+    """
+    from IPython.display import Markdown
+
+    return Markdown(text)
+
+
+def values(named: dict) -> None:
+    """Glue each value of ``{name: value}`` under its name, in order (:func:`value` of each).
+
+    Parameters
+    ----------
+    named : dict
+        Glue key -> number or Markdown text.
+
+    Returns
+    -------
+    None
+    """
+    for name, v in named.items():
+        value(name, v)
