@@ -6,7 +6,7 @@ solutions removed, an answer cell and a check cell after each exercise) is opene
 
 * Run All finishes without a traceback and prints no verdict: every check cell says
   "no answer yet", none says right or not right;
-* no solution (its code, its prose) is on the page -- until ``solution("kalman-1")`` is run in a
+* no solution (its code, its prose) is on the page -- until ``ga.lessons.solution("kalman-1")`` is run in a
   new cell, which then shows it (so the absence above is not a blind check);
 * the right answer, computed in this process by the exercise's own solver
   (``gravalign.lessons.exercises.expected``), typed into the answer cell and run with its check
@@ -121,13 +121,13 @@ def test_no_solution_until_asked(student):
 
 
 def _ask_solution(b, page, ex_id) -> str:
-    """Run ``solution(ex_id)`` in a new cell below the exercise's check cell; its output text."""
+    """Run ``ga.lessons.solution(ex_id)`` in a new cell below the exercise's check cell; its output text."""
     b.run_cell(page, b.code_cell(page, f'check("{ex_id}", answer)'))  # leaves the cell selected
     page.keyboard.press("Escape")
     page.keyboard.press("b")  # command mode: a new cell below
     page.keyboard.press("Enter")
-    page.keyboard.insert_text(f'solution("{ex_id}")')
-    return normalise(b.run_cell(page, b.code_cell(page, f'solution("{ex_id}")')))
+    page.keyboard.insert_text(f'ga.lessons.solution("{ex_id}")')
+    return normalise(b.run_cell(page, b.code_cell(page, f'ga.lessons.solution("{ex_id}")')))
 
 
 @pytest.mark.parametrize(
