@@ -363,9 +363,13 @@ def consistency_figure(dm, exp: Experiment, steps: int = 180, runs: int = 500, s
     -------
     Consistency
     """
+    from gravalign._discretisation import DiscreteModel, ModelSchedule
     from gravalign.figures import nees_nis_plot
     from gravalign.kalman import monte_carlo
+    from gravalign.validation import check_instance
 
+    check_instance("dm", dm, (DiscreteModel, ModelSchedule), "a DiscreteModel (gravalign.discrete_model(exp))")
+    check_instance("exp", exp, Experiment, "a gravalign.Experiment")
     mc = memo(monte_carlo, dm, Prior().covariance(exp, dm.state_names), steps=steps, runs=runs, seed=seed)
     cons = consistency(mc)
     figure("nees-nis", nees_nis_plot(mc, cons))
@@ -392,7 +396,9 @@ def latitude_sweeps(latitudes, exp: Experiment, hours: float = 24.0, variants=("
     """
     from gravalign.experiments import latitude_sweep
     from gravalign.gridmap import shared_pool
+    from gravalign.validation import check_instance
 
+    check_instance("exp", exp, Experiment, "a gravalign.Experiment")
     ex = shared_pool()
     return {v: memo(latitude_sweep, latitudes, base=exp.replace(variant=v), hours=hours, executor=ex) for v in variants}
 

@@ -243,6 +243,28 @@ def tide_residual_table(results: dict, target: float = 1e-6):
 # the table the cell shows
 
 
+def _studies(studies):
+    """``studies`` if it is the chapter's :class:`Studies` (from :func:`start`); else a ValueError."""
+    from gravalign.validation import check_instance
+
+    return check_instance("studies", studies, Studies, "the Studies of gravalign.lessons.real_ins.start(exp)")
+
+
+def _table(table):
+    """``table`` if it is an :class:`~gravalign.realins.AidTable`; else a ValueError."""
+    from gravalign.realins import AidTable
+    from gravalign.validation import check_instance
+
+    return check_instance("table", table, AidTable, "an AidTable (gravalign.realins.aid_table, studies.aid_table())")
+
+
+def _hours(table, hours) -> float:
+    """``hours`` if the table holds that time (h); else a ValueError listing the times it holds."""
+    if isinstance(hours, bool) or not isinstance(hours, (int, float)) or float(hours) not in table.hours:
+        raise ValueError(f"hours must be one of the table's times {list(table.hours)} (h), got {hours!r}")
+    return float(hours)
+
+
 def eigen_table(exp: Experiment):
     """The psi-angle model's eigen-periods against their closed forms; glues ``psi_rel``,
     ``schuler_min``, ``foucault_h``, ``vert_efold``.
@@ -285,6 +307,7 @@ def gnss_numbers(table, hours: float = 24.0) -> None:
     hours : float
         One of the table's times, h.
     """
+    hours = _hours(_table(table), hours)
     gn = table.row("derived-gradient", "GNSS only")
     values(
         {
@@ -309,6 +332,7 @@ def prior_echo_table(studies: Studies):
     -------
     gravalign.table.Table
     """
+    _studies(studies)
     from gravalign._prior import Prior
 
     echo = studies.prior_echo
@@ -337,6 +361,7 @@ def truth_table(studies: Studies):
     -------
     gravalign.table.Table
     """
+    _studies(studies)
     from gravalign.lessons.kalman import z_table
 
     runs = studies.truth_runs()
@@ -363,6 +388,7 @@ def nees_table(studies: Studies):
     -------
     gravalign.table.Table
     """
+    _studies(studies)
     from gravalign.table import Table
 
     nees = studies.nees
@@ -458,6 +484,7 @@ def design_figure(studies: Studies, table) -> None:
     table : gravalign.realins.AidTable
         For the accelerometers' sigma^f.
     """
+    _studies(studies), _table(table)
     from gravalign.figures import design_plot
     from gravalign.lessons.show import figure
 
@@ -485,6 +512,7 @@ def design_solutions(studies: Studies):
     IPython.display.Markdown
         :func:`gravalign.realins.design_table` of the five designs.
     """
+    _studies(studies)
     from gravalign.realins import design_table
 
     sol = memo(solve_attitude_sigma, studies.exp, rotation="z180x180:30min", hours=24.0, target=1e-6)
@@ -517,6 +545,7 @@ def sensitivity_figure(studies: Studies) -> None:
     ----------
     studies : Studies
     """
+    _studies(studies)
     from gravalign.figures import sensitivity_plot
     from gravalign.lessons.show import figure
     from gravalign.realins import deflection_mgal
@@ -544,6 +573,7 @@ def tide_numbers(studies: Studies) -> None:
     ----------
     studies : Studies
     """
+    _studies(studies)
     from gravalign.gravity import tide_peaks
 
     tp, tz = tide_peaks(studies.exp.site.latitude), studies.tide_z180
@@ -569,6 +599,7 @@ def _residual_years(studies: Studies) -> dict:
     dict
         ``"z180x180"`` and ``"z180"``.
     """
+    _studies(studies)
     return {"z180x180": studies.tide_residual_flip, "z180": studies.tide_residual_z180}
 
 
@@ -656,6 +687,8 @@ def plain_answer_numbers(studies: Studies, table, hours: float = 24.0) -> None:
     hours : float
         One of the table's times, h.
     """
+    _studies(studies)
+    hours = _hours(_table(table), hours)
     from gravalign.realins import plain_answers
 
     ans = plain_answers(table, studies.attitude)
@@ -690,6 +723,7 @@ def robust_answer(studies: Studies):
     IPython.display.Markdown
         :func:`gravalign.realins.headroom_table` of the design.
     """
+    _studies(studies)
     from gravalign.figures import tradeoff_plot
     from gravalign.lessons.show import figure
     from gravalign.realins import headroom_table
@@ -717,6 +751,7 @@ def markov_figure(studies: Studies) -> None:
     ----------
     studies : Studies
     """
+    _studies(studies)
     from gravalign.figures import tradeoff_plot
     from gravalign.lessons.show import figure
 
@@ -737,6 +772,7 @@ def divergence_table(studies: Studies):
     -------
     IPython.display.Markdown
     """
+    _studies(studies)
     div = studies.divergence  # inu_simulator_divergence(4 h), per injected error
     values(
         {

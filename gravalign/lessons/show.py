@@ -7,6 +7,13 @@ from __future__ import annotations
 __all__ = ["figure", "value", "values", "markdown"]
 
 
+def _check_name(name) -> str:
+    """``name`` if it can be a glue key (a non-empty str); else a ValueError."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"name must be a non-empty str (the glue key), got {name!r:.60}")
+    return name
+
+
 def figure(name: str, fig):
     """Glue a matplotlib figure under ``name`` for a ``{glue:figure}`` directive with a caption
     (the cell carries the tag ``remove-output``, so the page shows it only there), show it once
@@ -24,8 +31,12 @@ def figure(name: str, fig):
     None
     """
     import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
     from myst_nb import glue
 
+    _check_name(name)
+    if not isinstance(fig, Figure):
+        raise ValueError(f"fig must be a matplotlib Figure, got {type(fig).__name__}")
     glue(name, fig, display=True)
     plt.close(fig)
     return None
@@ -50,6 +61,14 @@ def value(name: str, v):
     """
     from myst_nb import glue
 
+    _check_name(name)
+    if not isinstance(v, str):
+        try:
+            number = float(v)  # numpy and mpmath numbers too
+        except (TypeError, ValueError):
+            number = None
+        if number is None or isinstance(v, bool):
+            raise ValueError(f"v must be a real number or a Markdown text, got {type(v).__name__} {v!r:.60}")
     if isinstance(v, str):
         from IPython.display import Markdown
 
@@ -73,6 +92,8 @@ def markdown(text: str):
     """
     from IPython.display import Markdown
 
+    if not isinstance(text, str):
+        raise ValueError(f"text must be a str of Markdown, got {type(text).__name__}")
     return Markdown(text)
 
 
@@ -88,5 +109,9 @@ def values(named: dict) -> None:
     -------
     None
     """
+    if not isinstance(named, dict):
+        raise ValueError(f"named must be a dict of glue key -> value, got {type(named).__name__}")
+    for name in named:  # every key checked before anything is glued
+        _check_name(name)
     for name, v in named.items():
         value(name, v)
