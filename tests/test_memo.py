@@ -116,10 +116,26 @@ def test_an_explorer_is_stored_and_loaded_as_data():
     assert second.to_html() == html
 
 
-def test_a_declared_data_class_with_its_own_setstate_is_refused(tmp_path):
-    """``__memo_data__`` admits a class only if loading runs none of its code."""
+def _assert_refused_on_load(cls):
+    """Place ``cls`` in a library module under its own name, pickle an instance and assert that
+    DataUnpickler refuses it (nothing of it runs)."""
     import io
     import pickle
+
+    import gravalign.explorers._core as core
+
+    cls.__module__, cls.__qualname__ = core.__name__, cls.__name__
+    setattr(core, cls.__name__, cls)
+    try:
+        data = pickle.dumps(object.__new__(cls))
+        with pytest.raises(pickle.UnpicklingError, match="not allowed"):
+            M.DataUnpickler(io.BytesIO(data)).load()
+    finally:
+        delattr(core, cls.__name__)
+
+
+def test_a_declared_data_class_with_its_own_setstate_is_refused(tmp_path):
+    """``__memo_data__`` admits a class only if loading runs none of its code."""
 
     import gravalign.explorers._core as core
 
@@ -129,22 +145,11 @@ def test_a_declared_data_class_with_its_own_setstate_is_refused(tmp_path):
         def __setstate__(self, state):  # would run on load
             raise AssertionError("ran")
 
-    Sneaky.__module__, Sneaky.__qualname__ = core.__name__, "Sneaky"
-    core.Sneaky = Sneaky
-    try:
-        data = pickle.dumps(object.__new__(Sneaky))
-        with pytest.raises(pickle.UnpicklingError, match="not allowed"):
-            M.DataUnpickler(io.BytesIO(data)).load()
-    finally:
-        del core.Sneaky
+    _assert_refused_on_load(Sneaky)
 
 
 def test_a_declared_data_class_inheriting_a_setstate_is_refused():
     """An inherited ``__setstate__`` would run on load as well: refused like its own."""
-    import io
-    import pickle
-
-    import gravalign.explorers._core as core
 
     class Parent:
         def __setstate__(self, state):
@@ -153,11 +158,4 @@ def test_a_declared_data_class_inheriting_a_setstate_is_refused():
     class Heir(Parent):
         __memo_data__ = True
 
-    Heir.__module__, Heir.__qualname__ = core.__name__, "Heir"
-    core.Heir = Heir
-    try:
-        data = pickle.dumps(object.__new__(Heir))
-        with pytest.raises(pickle.UnpicklingError, match="not allowed"):
-            M.DataUnpickler(io.BytesIO(data)).load()
-    finally:
-        del core.Heir
+    _assert_refused_on_load(Heir)
