@@ -344,16 +344,15 @@ def _design(args):
     target = check_range("target", args.target, 1e-15, 1.0)
     margin = _margin(args.margin)
     case = case_from_args(args, hours=args.hours)
-    # the solver's own estimate (solve_attitude_sigma: ~12 runs, one per source for the attribution,
-    # 8 per source for the headroom), checked here before the solver is imported
+    # the solver's own estimate (design_runs), checked here before the solve starts
+    from gravalign.realins import design_runs, solve_attitude_sigma
+
     solved = case.scaled({k: 1.0 + margin for k in case.sources() if k != "reference"}) if margin else case
-    n_src = len(solved.sources()) + 1
     est = solved.check_budget(
-        runs=12 + n_src + (8 * n_src if args.headroom else 0),
+        runs=design_runs(len(solved.sources()) + 1, True, args.headroom),
         what=f"a design solve of {case.hours:g} h (h = {case.exp.h:g} s)",
     )
     _announce("design", est)
-    from gravalign.realins import solve_attitude_sigma
 
     return solve_attitude_sigma(case=case, target=target, margin=margin, headroom=args.headroom).as_dict()
 
@@ -539,9 +538,11 @@ SUBCOMMANDS = {
             (
                 "--headroom",
                 dict(
-                    action="store_true",
-                    help="also find, per error source, the factor it alone may grow "
-                    "at the answer before the target is missed",
+                    action=argparse.BooleanOptionalAction,
+                    default=True,
+                    help="find, per error source, the factor it alone may grow at the answer before the "
+                    "target is missed; the smallest names the design's limit (default on; --no-headroom "
+                    "skips it: no limit is then named, the knife edge is still tested)",
                 ),
             ),
             (

@@ -102,7 +102,7 @@ def test_solver_root_checked_through_the_filter_entry_point(capsys):
         assert bool(g.max() <= TARGET) is meets
     # z180 never reverses the vertical instrument axis: the vertical mount acts as a tie on beta3
     # and feeds g1 -- removing the mount gives back a share of sigma(g1)^2
-    assert sol.limiting == "g1" and sol.attribution["mount"] > 0.02  # 0.046 here, 0.20 at 24 h
+    assert sol.limiting == "g1" and sol.removal_share["mount"] > 0.02  # 0.046 here, 0.20 at 24 h
 
 
 def test_stated_answer_rounds_down():
@@ -150,6 +150,51 @@ def test_headroom_is_the_factor_one_source_may_grow(robust, src, kw):
     assert hand_sigma_g(exp, aid, "z180x180:30min").max() > TARGET
 
 
+def test_the_limit_is_the_source_whose_growth_breaks_the_design_first(robust):
+    """The named limit, grown by its headroom x 1.01 alone, misses; every other source grown by that
+    same factor alone still meets (it has more room) -- runs built by hand, not by Case.scaled."""
+    _, sol = robust
+    room = {k: v for k, v in sol.headroom.items() if k != "reference"}
+    lim = sol.limiting_source
+    assert lim == min(room, key=room.get) and room[lim] < 1e3
+    kws = {"gyro": "fg", "accelerometer": "fa", "gnss": "fq", "mount": "fm"}
+    k = room[lim] * 1.01
+    exp, aid = scaled_by_hand(1.0, sol.stated_sigma, **{kws[lim]: k})
+    assert hand_sigma_g(exp, aid, "z180x180:30min").max() > TARGET
+    for src in room:
+        if src != lim and room[src] > k * 1.01:
+            exp, aid = scaled_by_hand(1.0, sol.stated_sigma, **{kws[src]: k})
+            assert hand_sigma_g(exp, aid, "z180x180:30min").max() <= TARGET
+    assert sol.knife_edge is (room[lim] < 1.1)
+    assert f"its limit is {lim}" in sol.note
+
+
+def test_knife_edge_without_headroom_is_evaluated_not_assumed():
+    """Without the headroom, knife_edge comes from one run per source at x1.1 (True for z180 here:
+    sigma(g3) sits at sigma^f), and the limit is not named; with attribute=False it is None."""
+    case = Case(exp=EXP, rotation="z180:30min", hours=HOURS)
+    sol = solve_attitude_sigma(case=case, target=1e-6)
+    assert sol.limiting_source is None and "not found" in sol.limiting_reason
+    for src in ("gyro", "accelerometer", "gnss"):
+        grown = hand_sigma_g(
+            scaled_by_hand(
+                1.0, sol.stated_sigma, mount=0.0, **{{"gyro": "fg", "accelerometer": "fa", "gnss": "fq"}[src]: 1.1}
+            )[0],
+            ga.aids.Aid("attitude", sol.stated_sigma),
+            "z180:30min",
+        )
+        assert (src in sol.knife_edges) is bool(grown.max() > 1e-6)
+    assert sol.knife_edge is bool(sol.knife_edges)
+    quick = solve_attitude_sigma(case=case, target=1e-6, attribute=False)
+    assert quick.knife_edge is None and quick.as_dict()["knife_edge"] is None
+
+
+def test_deprecated_attribution_warns_with_the_new_spelling():
+    sol = solve_attitude_sigma(case=Case(exp=EXP, rotation=ROT, hours=HOURS), target=TARGET)
+    with pytest.warns(DeprecationWarning, match="removal_share"):
+        assert sol.attribution == sol.removal_share
+
+
 def test_knife_edge_is_said(capsys):
     # z180, no margin: sigma(g3) sits at the accelerometers' floor, just under a 0.1 mGal target
     rc = main(
@@ -170,7 +215,7 @@ def test_tie_out_of_reach_names_the_tie():
     # removing the tie by hand: the floor falls by the reported share
     i = ("g1", "g2", "g3").index(sol.limiting)
     g = hand_sigma_g(EXP, ga.aids.Aid("attitude", 1e-12, 0.1 * ARCSEC * 1e-3), "z180x180:30min")
-    assert sol.attribution["tie"] == pytest.approx(1 - g[i] ** 2 / sol.floor.sigma_g[i] ** 2, abs=1e-9)
+    assert sol.removal_share["tie"] == pytest.approx(1 - g[i] ** 2 / sol.floor.sigma_g[i] ** 2, abs=1e-9)
 
 
 def test_loose_target_is_flagged_as_the_prior():

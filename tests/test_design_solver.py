@@ -62,8 +62,8 @@ def test_out_of_reach_names_the_floor_and_its_source():
     exp = EXP.replace(sig_f=1e-9)
     run = run_config(exp, "derived-gradient", AidConfig("", None, ("attitude:1e-12rad",)), 2.0)[2]
     g3 = run.sigma[-1, list(run.state_names).index("g3")]
-    assert sol.attribution["accelerometer"] == pytest.approx(1 - g3**2 / sol.floor.sigma_g[2] ** 2, abs=1e-9)
-    assert sol.attribution["accelerometer"] > 0.99
+    assert sol.removal_share["accelerometer"] == pytest.approx(1 - g3**2 / sol.floor.sigma_g[2] ** 2, abs=1e-9)
+    assert sol.removal_share["accelerometer"] > 0.99
 
 
 @pytest.mark.parametrize(

@@ -18,22 +18,32 @@ times it: the first must meet the target, the second must miss it.  Every other 
 reference (its frame tie, mount bias, Gauss-Markov error) is kept as given: the solver sets the
 white sigma only.
 
-**What decides the answer.**  At the root (or, out of reach, at the floor of a perfect
-reference) the solver attributes the limiting component's variance to the error sources of the
-case (:meth:`~gravalign.case.Case.sources`): each source alone is removed (its sigma x
-:data:`~gravalign.case.REMOVED`) and the share of the variance that goes with it is recorded;
-``limiting_source`` is the source with the largest share (the design variable, the reference's
-white sigma, excluded), or ``"prior"`` when the limiting component is the prior's echo (the
-prior-limited mark of :mod:`gravalign.kalman`) and no source carries half of its variance (a
-source that does -- a mount bias that a fixed IMU cannot tell from the tilt -- is named, and the
-note says the sigma is the prior's echo).
+**What decides the answer.**  Two different questions, two fields.  The *limit* of a design is
+the error source whose growth breaks it first: ``headroom=True`` finds, at the stated answer and
+with the stated (nominal) errors, the factor by which each source alone may grow before the target
+is missed (a root in the factor, at most :data:`HEADROOM_MAX`), and ``limiting_source`` is the
+source other than the reference's white sigma (the design variable, whose headroom is ~1 by
+construction) with the smallest headroom -- ``"none"`` when every source may grow
+:data:`HEADROOM_MAX` times, ``None`` (with ``limiting_reason``) when the headroom was not asked
+for.  The *removal share* is another quantity: each source alone is removed (its sigma x
+:data:`~gravalign.case.REMOVED`) at the root and the share of the limiting component's variance
+that goes with it is recorded (``removal_share``; ``largest_share_source`` names the largest).  A
+source can carry a large share and still have room to grow (the variance it adds saturates), so
+the share never names the limit of a reachable design.  Out of reach, the floor of a perfect
+reference has no headroom to speak of: ``limiting_source`` is then the source of the largest share
+(the one whose removal lowers the floor most).  Where the limiting component is the prior's echo
+(the prior-limited mark of :mod:`gravalign.kalman`) and no source carries half of its variance,
+``limiting_source`` is ``"prior"``.
+
+**Knife edges.**  ``knife_edge`` says whether some source other than the reference, grown alone
+by :data:`KNIFE_EDGE` at the stated answer, makes the design miss: from the headroom when it was
+found, else from one run per source at that factor (``knife_edges`` lists them); ``None`` when
+neither the headroom nor the attribution was asked for.
 
 **Robust design.**  ``margin=F`` solves the case with every stated error sigma (all sources but
 the reference's white sigma) multiplied by 1 + F at once; the answer then meets the target
-with that margin.  ``headroom=True`` adds, for each source, the factor by which it alone may
-grow at the stated answer before the target is missed (a root in the factor, found the same
-way; at most :data:`HEADROOM_MAX`).  The stated answer is the root rounded *down* to three
-significant digits in arcsec, so that it meets the target as printed.
+with that margin, and every headroom is then at least about 1 + F.  The stated answer is the root
+rounded *down* to three significant digits in arcsec, so that it meets the target as printed.
 """
 
 from __future__ import annotations
@@ -106,11 +116,18 @@ class DesignSolution:
         sigma(g1..3) at the root (or at the floor), m/s^2, of the solved (margined) case.
     limiting : str
         The component whose sigma equals the target at the root (or sets the floor).
-    limiting_source : str
-        The error source that sets the root or the floor (module docstring), or ``"prior"``.
-    attribution : dict
+    limiting_source : str or None
+        The limit of the design (module docstring): the source other than the reference with the
+        smallest headroom, ``"none"`` when every one may grow :data:`HEADROOM_MAX` times,
+        ``"prior"`` when the limiting sigma is the prior's echo; out of reach, the source of the
+        floor's largest removal share; None when the headroom was not found.
+    limiting_reason : str
+        Why ``limiting_source`` is what it is, in words.
+    removal_share : dict
         Source -> share of the limiting component's variance that goes when that source alone
-        is removed (0..1; the shares need not add to 1, sources interact).
+        is removed (0..1; the shares need not add to 1, sources interact).  Not the limit.
+    largest_share_source : str or None
+        The source (reference excluded) of the largest removal share.
     prior : str
         The prior's ``init`` (``"independent"`` or ``"consistent"``).
     prior_limited : dict
@@ -120,8 +137,11 @@ class DesignSolution:
     headroom : dict
         Source -> factor by which it alone may grow at the stated answer (nominal errors) before
         the target is missed (empty unless asked; HEADROOM_MAX: at least that).
-    knife_edge : bool
-        Some source other than the reference has headroom below :data:`KNIFE_EDGE`.
+    knife_edge : bool or None
+        Some source other than the reference, grown alone by :data:`KNIFE_EDGE`, makes the stated
+        design miss (None: not evaluated).
+    knife_edges : tuple of str
+        Those sources.
     inside, outside : DesignCheck or None
         Runs at 0.99 and 1.01 times the root.
     floor : DesignCheck or None
@@ -142,13 +162,16 @@ class DesignSolution:
     target: float
     sigma_g: tuple
     limiting: str
-    limiting_source: str
-    attribution: dict
+    limiting_source: str | None
+    limiting_reason: str
+    removal_share: dict
+    largest_share_source: str | None
     prior: str
     prior_limited: dict
     margin: float
     headroom: dict
-    knife_edge: bool
+    knife_edge: bool | None
+    knife_edges: tuple
     inside: DesignCheck | None
     outside: DesignCheck | None
     floor: DesignCheck | None
@@ -156,6 +179,28 @@ class DesignSolution:
     seconds: float
     setup: dict = field(default_factory=dict)
     note: str = ""
+
+    @property
+    def attribution(self) -> dict:
+        """Deprecated spelling of :attr:`removal_share` (a removal share is not the limit)."""
+        import warnings
+
+        warnings.warn(
+            "DesignSolution.attribution is deprecated: use .removal_share (the limit is .limiting_source, "
+            "from the headroom)",
+            DeprecationWarning,
+            stacklevel=2,
+        )
+        return self.removal_share
+
+    @property
+    def tightest(self) -> tuple | None:
+        """(source, headroom) of the smallest headroom other than the reference's, or None."""
+        room = {k: v for k, v in self.headroom.items() if k != "reference"}
+        if not room:
+            return None
+        k = min(room, key=room.get)
+        return k, room[k]
 
     def as_dict(self) -> dict:
         """JSON-ready fields; the root as ``attitude_sigma_arcsec`` (and ``_rad``)."""
@@ -170,13 +215,16 @@ class DesignSolution:
             "sigma_g": list(self.sigma_g),
             "limiting": self.limiting,
             "limiting_source": self.limiting_source,
-            "attribution": dict(self.attribution),
+            "limiting_reason": self.limiting_reason,
+            "removal_share": dict(self.removal_share),
+            "largest_share_source": self.largest_share_source,
             "prior": self.prior,
             "prior_limited": dict(self.prior_limited),
             "margin": self.margin,
             "headroom": dict(self.headroom),
             "headroom_capped": [k for k, v in self.headroom.items() if v >= HEADROOM_MAX],
             "knife_edge": self.knife_edge,
+            "knife_edges": list(self.knife_edges),
             "inside": None if self.inside is None else self.inside.as_dict(),
             "outside": None if self.outside is None else self.outside.as_dict(),
             "floor": None if self.floor is None else self.floor.as_dict(),
@@ -219,6 +267,25 @@ def _legacy_case(exp, variant, rotation, hours, aids, prior, errors):
         prior=Prior() if prior is None else prior,
         hours=hours,
     )
+
+
+def design_runs(n_sources: int, attribute: bool = True, headroom: bool = False) -> int:
+    """Covariance runs a design solve is estimated to make: ~12 for the root and its checks, one
+    per source for the removal shares and one for the knife-edge test, ~6 more per source for the
+    headroom (the one estimate of a solve: the solver, the command line and the sweeps use it).
+
+    Parameters
+    ----------
+    n_sources : int
+        Error sources of the case (the reference counted).
+    attribute, headroom : bool
+        As :func:`solve_attitude_sigma`.
+
+    Returns
+    -------
+    int
+    """
+    return 12 + (2 * n_sources if attribute else 0) + (7 * n_sources if headroom else 0)
 
 
 def _bracket(F, sig, target: float, x0: float, f0: float, floored: bool, lo_x: float, hi_x: float) -> tuple:
@@ -354,7 +421,7 @@ def solve_attitude_sigma(
     # one estimate for the whole solve (a root needs ~10 runs; attribution and headroom more)
     n_src = len(solved.sources()) + 1
     solved.check_budget(
-        runs=12 + (n_src if attribute else 0) + (8 * n_src if headroom else 0),
+        runs=design_runs(n_src, attribute, headroom),
         what=f"a design solve of {case.hours:g} h (h = {case.exp.h:g} s)",
     )
     ref = case.reference
@@ -381,7 +448,7 @@ def solve_attitude_sigma(
         return DesignCheck(attitude_sigma=s, sigma_g=g, meets=bool(max(g) <= target))
 
     setup = {**solved.setup(), "sources": nominal.sources(), "margin": margin, "nominal_case": nominal.describe()}
-    common = dict(target=target, prior=nominal.prior.init, margin=margin, setup=setup)
+    common = dict(target=target, prior=nominal.prior.init, margin=margin)
     lo_x, hi_x = math.log(SIGMA_MIN), math.log(SIGMA_MAX)
     x0 = min(max(math.log(guess), lo_x), hi_x)
     f0 = F(x0)
@@ -391,6 +458,15 @@ def solve_attitude_sigma(
         if not floor.meets:
             comp = G_NAMES[int(np.argmax(floor.sigma_g))]
             what = _decide(solved.with_reference(SIGMA_MIN), comp, attribute, mp, counter)
+            share_src = what["largest_share_source"]
+            if what["limiting_source"] is None:
+                what["limiting_source"] = share_src or "not attributed"
+                what["limiting_reason"] = (
+                    "out of reach: the source of the floor's largest removal share (removing it alone lowers "
+                    "the floor most)"
+                    if share_src
+                    else "out of reach; the floor was not attributed (attribute=False)"
+                )
             src = what["limiting_source"]
             return DesignSolution(
                 reachable=False,
@@ -399,66 +475,204 @@ def solve_attitude_sigma(
                 sigma_g=floor.sigma_g,
                 limiting=comp,
                 headroom={},
-                knife_edge=False,
+                knife_edge=None,
+                knife_edges=(),
                 inside=None,
                 outside=None,
                 floor=floor,
                 **what,
                 **common,
+                setup=setup,
                 runs=counter["runs"],
                 seconds=time.perf_counter() - t0,
                 note=f"out of reach: even a perfect reference (sigma = {SIGMA_MIN:g} rad) leaves sigma({comp}) = "
                 f"{max(floor.sigma_g) / MGAL:.4g} mGal > {target / MGAL:.4g} mGal"
                 + (f" with every stated error x{1 + margin:g}" if margin else "")
-                + f"; the floor is set by {_source_words(src, nominal.sources())}",
+                + _floor_words(src, what, comp, nominal.sources()),
             )
     elif x0 == hi_x:
-        return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
+        return _finish(
+            SIGMA_MAX,
+            SIGMA_MAX,
+            None,
+            None,
+            floor,
+            sig,
+            check,
+            nominal,
+            solved,
+            setup,
+            common,
+            counter,
+            t0,
+            attribute,
+            headroom,
+            mp,
+        )
     pts, met_at_max = _bracket(F, sig, target, x0, f0, floor is not None, lo_x, hi_x)
     if met_at_max:
-        return _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom)
+        return _finish(
+            SIGMA_MAX,
+            SIGMA_MAX,
+            None,
+            None,
+            floor,
+            sig,
+            check,
+            nominal,
+            solved,
+            setup,
+            common,
+            counter,
+            t0,
+            attribute,
+            headroom,
+            mp,
+        )
     a = max(x for x, f in pts if f <= 0)
     b = min(x for x, f in pts if f > 0)
     brentq(F, a, b, xtol=rtol, rtol=4 * np.finfo(float).eps, maxiter=100)
     # brentq stops with a bracket narrower than xtol: its largest run that meets is the root
     root = max(k for k, g in cache.items() if max(g) <= target)
+    inside, outside = check(root * 0.99), check(root * 1.01)
+    return _finish(
+        root,
+        round_down(root),
+        inside,
+        outside,
+        floor,
+        sig,
+        check,
+        nominal,
+        solved,
+        setup,
+        common,
+        counter,
+        t0,
+        attribute,
+        headroom,
+        mp,
+    )
+
+
+def _finish(
+    root,
+    stated,
+    inside,
+    outside,
+    floor,
+    sig,
+    check,
+    nominal,
+    solved,
+    setup,
+    common,
+    counter,
+    t0,
+    attribute,
+    headroom,
+    mp,
+) -> DesignSolution:
+    """The answer at a root (``root`` = SIGMA_MAX: no reference needed): what decides it, the
+    headroom and the knife edges at the stated answer, the note.
+    """
+    target = common["target"]
     g = sig(root)
     comp = G_NAMES[int(np.argmax(g))]
-    inside, outside = check(root * 0.99), check(root * 1.01)
-    stated = round_down(root)
     what = _decide(solved.with_reference(root), comp, attribute, mp, counter)
-    room = _headroom(nominal.with_reference(stated), target, mp, counter) if headroom else {}
-    knife = any(v < KNIFE_EDGE for k, v in room.items() if k != "reference")
-    note = (
-        f"largest reference sigma meeting {target / MGAL:.4g} mGal on g1, g2, g3: {root / ARCSEC:.4g} arcsec "
-        f"(stated {stated / ARCSEC:.3g}″, rounded down), limited by {comp}, set by "
-        f"{_source_words(what['limiting_source'], nominal.sources())}"
-        + (f"; with every stated error x{1 + margin:g} at once" if margin else "; no margin on the stated errors")
-        + f"; x0.99 meets: {inside.meets}, x1.01 meets: {outside.meets}"
-        + _room_words(room, knife)
-        + _prior_words(what["prior_limited"])
-    )
-    return DesignSolution(
+    at_stated = nominal.with_reference(stated)
+    room = _headroom(at_stated, target, mp, counter) if headroom else {}
+    edges = _knife(at_stated, target, room, mp, counter) if (headroom or attribute) else None
+    if what["limiting_source"] is None:  # not the prior's echo: the limit is the smallest headroom
+        what["limiting_source"], what["limiting_reason"] = _limit(room)
+    setup = {**setup, "sources": at_stated.sources()}  # the reference at the answer, not the guess
+    sol = DesignSolution(
         reachable=True,
         attitude_sigma=root,
         stated_sigma=stated,
         sigma_g=g,
         limiting=comp,
         headroom=room,
-        knife_edge=knife,
+        knife_edge=None if edges is None else bool(edges),
+        knife_edges=() if edges is None else tuple(edges),
         inside=inside,
         outside=outside,
         floor=floor,
         **what,
         **common,
+        setup=setup,
         runs=counter["runs"],
         seconds=time.perf_counter() - t0,
-        note=note,
     )
+    return _replace_dc(sol, note=_note(sol))
+
+
+def _note(sol: DesignSolution) -> str:
+    """What a reachable answer means, in words; every number from ``sol``."""
+    tgt = f"{sol.target / MGAL:.4g} mGal"
+    if sol.attitude_sigma == SIGMA_MAX:
+        txt = f"the target {tgt} is met with a reference of sigma 1 rad: no reference is needed"
+    else:
+        txt = (
+            f"largest reference sigma meeting {tgt} on g1, g2, g3: {sol.attitude_sigma / ARCSEC:.4g} arcsec "
+            f"(stated {sol.stated_sigma / ARCSEC:.3g}″, rounded down), limited by {sol.limiting}"
+            + (
+                f" with every stated error x{1 + sol.margin:g} at once"
+                if sol.margin
+                else "; no margin on the stated errors"
+            )
+            + f"; x0.99 meets: {sol.inside.meets}, x1.01 meets: {sol.outside.meets}"
+        )
+    txt += "; " + limit_words(sol) + _prior_words(sol.prior_limited)
+    if sol.attitude_sigma == SIGMA_MAX and any(sol.prior_limited.values()):
+        txt += " -- so the answer rests on the prior, not on the data"
+    return txt
+
+
+def _replace_dc(obj, **changes):
+    from dataclasses import replace as dc_replace
+
+    return dc_replace(obj, **changes)
+
+
+def _limit(room: dict) -> tuple:
+    """(limiting_source, reason) of a reachable design from its headroom (module docstring)."""
+    cand = {k: v for k, v in room.items() if k != "reference"}
+    if not room:
+        return None, "the headroom was not found (headroom=True, --headroom): nothing is named as the limit"
+    if not cand:
+        return "none", "the case has no error source besides the reference"
+    k = min(cand, key=cand.get)
+    if cand[k] >= HEADROOM_MAX:
+        return "none", (
+            f"no stated error source limits the design: each may grow x{HEADROOM_MAX:g} alone; only the "
+            "reference's own white sigma does"
+        )
+    return k, f"the smallest headroom: {k} alone may grow x{cand[k]:.3g} before the target is missed"
+
+
+def _knife(case: Case, target: float, room: dict, mp, counter) -> list:
+    """The sources (reference excluded) that, grown alone by KNIFE_EDGE at ``case``, miss ``target``:
+    from the headroom where it was found, else one run each.
+    """
+    srcs = [k for k in case.sources() if k != "reference"]
+    if room:
+        return [k for k in srcs if room[k] < KNIFE_EDGE]
+    out = []
+    for k, g in zip(srcs, mp(_at_factor, [(case, k, KNIFE_EDGE) for k in srcs])):
+        counter["runs"] += 1
+        if max(g) > target:
+            out.append(k)
+    return out
+
+
+def _at_factor(args):
+    case, src, k = args
+    return tuple(float(x) for x in case.scaled({src: k}).run().sigma_g)
 
 
 def _source_words(src: str, sources: dict) -> str:
-    """The limiting source in words, with its stated sigma (``sources``: name -> sigma, SI)."""
+    """A source in words, with its stated sigma (``sources``: name -> sigma, SI)."""
     if src == "prior":
         return "the prior (the limiting sigma is its echo, not a result)"
     if src not in ERROR_SOURCES:
@@ -467,15 +681,54 @@ def _source_words(src: str, sources: dict) -> str:
     return f"{src} ({ERROR_SOURCES[src][0]}" + (f", {source_value_text(src, val)})" if val else ")")
 
 
-def _room_words(room: dict, knife: bool) -> str:
-    if not room:
+def limit_words(sol: DesignSolution) -> str:
+    """The limit of a reachable design in words: the smallest headroom and its source, the
+    reference's own headroom, the knife edges and the largest removal share, each from ``sol``.
+    """
+    src = sol.setup.get("sources", {})
+    room = sol.headroom
+    tight = sol.tightest
+    parts = []
+    if sol.limiting_source == "prior":
+        parts.append(f"{sol.limiting} is the prior's echo: the prior, not a source, decides it")
+    elif tight is None:
+        parts.append("no source is named as the limit (the headroom was not found)")
+    elif tight[1] >= HEADROOM_MAX:
+        parts.append(f"no stated error source limits it: each may grow ×{HEADROOM_MAX:g} alone")
+    else:
+        k, v = tight
+        parts.append(
+            f"its limit is {_source_words(k, src)}: with the stated errors it alone may grow ×{v:.3g} before the "
+            "target is missed, the smallest headroom of the stated error sources"
+        )
+    if "reference" in room:
+        parts.append(f"the reference's own white σ may grow ×{room['reference']:.3g}")
+    if sol.knife_edge:
+        parts.append(
+            f"a knife edge: {', '.join(sol.knife_edges)} grown by {100 * (KNIFE_EDGE - 1):.0f} % alone "
+            "misses the target"
+        )
+    elif sol.knife_edge is False:
+        parts.append(f"no knife edge (every source may grow by {100 * (KNIFE_EDGE - 1):.0f} % alone)")
+    big = sol.largest_share_source
+    if big is not None and sol.removal_share.get(big, 0.0) > 0:
+        parts.append(
+            f"removing {big} alone would lower σ²({sol.limiting}) by {100 * sol.removal_share[big]:.2g} % "
+            "(its removal share, not a limit)"
+        )
+    return "; ".join(parts)
+
+
+def _floor_words(src: str, what: dict, comp: str, sources: dict) -> str:
+    if src == "prior":
+        return "; " + _source_words(src, sources)
+    share = what["removal_share"].get(src)
+    if share is None:
         return ""
-    tight = sorted(((v, k) for k, v in room.items() if k != "reference"))[:2]
-    txt = "; headroom: " + ", ".join(f"{k} x{v:.3g}" + ("+" if v >= HEADROOM_MAX else "") for v, k in tight)
-    if knife:
-        v, k = tight[0]
-        txt += f" -- a knife edge: {k} may grow by only {100 * (v - 1):.2g} % before the target is missed"
-    return txt
+    return (
+        f"; the floor's largest removal share is {_source_words(src, sources)}: removing it alone lowers "
+        f"σ²({comp}) by {100 * share:.3g} %"
+    )
 
 
 def _prior_words(lim: dict) -> str:
@@ -489,7 +742,9 @@ def _without(args):
 
 
 def _decide(case: Case, comp: str, attribute: bool, mp, counter) -> dict:
-    """prior_limited marks, the attribution of ``comp``'s variance to each source and the limiting one."""
+    """prior_limited marks, the removal shares of ``comp``'s variance, the largest, and the
+    prior's echo as the limit where no source carries half of an echoed sigma (module docstring).
+    """
     done = case.run()
     marks = case.prior_marks(done)
     counter["runs"] += 2
@@ -503,41 +758,77 @@ def _decide(case: Case, comp: str, attribute: bool, mp, counter) -> dict:
         counter["runs"] += len(srcs)
     cand = {k: v for k, v in share.items() if k != "reference"}
     top = max(cand, key=cand.get) if cand else None
-    if top is not None and (cand[top] >= 0.5 or not marks[comp]):
-        limiting = top  # a source that carries most of it (a mount or tie that hides g)
-    elif marks[comp]:
-        limiting = "prior"  # the echo of the prior, no source carries it
-    else:
-        limiting = "reference" if share else "not attributed"
-    return {"limiting_source": limiting, "attribution": share, "prior_limited": marks}
+    limiting, reason = None, ""
+    if marks[comp] and (top is None or cand[top] < 0.5):
+        limiting = "prior"
+        reason = f"{comp} is the prior's echo and no error source carries half of its variance"
+    return {
+        "limiting_source": limiting,
+        "limiting_reason": reason,
+        "removal_share": share,
+        "largest_share_source": top,
+        "prior_limited": marks,
+    }
 
 
 def _grow(args):
     """Headroom of one source: the largest factor k in [1, HEADROOM_MAX] evaluated at which max
     sigma(g) <= target (the root in ln k closed to 0.1 %, taken from the side that meets).
+
+    The first run is at KNIFE_EDGE (the knife-edge test); the next guesses come from the variance
+    model sigma_i^2 = a_i + b_i k^2 through the two runs nearest the target, pushed 2 % past.
     """
     from scipy.optimize import brentq
 
     case, src, target = args
     met = [0.0]
-    runs = [0]
+    seen: dict = {}
+
+    def sig(x):
+        if x not in seen:
+            seen[x] = np.array(case.scaled({src: math.exp(x)}).run().sigma_g, dtype=float)
+        return seen[x]
 
     def F(x):
-        runs[0] += 1
-        f = math.log(float(max(case.scaled({src: math.exp(x)}).run().sigma_g))) - math.log(target)
+        f = math.log(float(sig(x).max())) - math.log(target)
         if f <= 0:
             met.append(x)
         return f
 
+    top = math.log(HEADROOM_MAX)
     if F(0.0) > 0:
-        return 1.0, runs[0]
-    lo = 0.0
-    for x in (math.log(1.5), math.log(4.0), math.log(HEADROOM_MAX)):
-        if F(x) > 0:
-            brentq(F, lo, x, xtol=1e-3, maxiter=50)
-            return float(math.exp(max(met))), runs[0]
-        lo = x
-    return HEADROOM_MAX, runs[0]
+        return 1.0, len(seen)
+    lo, hi = 0.0, math.log(KNIFE_EDGE)
+    if F(hi) <= 0:
+        prev = 0.0
+        lo, hi = hi, None
+        for _ in range(8):
+            k = _factor_guess(sig(prev), sig(lo), math.exp(prev), math.exp(lo), target)
+            x = top if k is None else min(math.log(k) + 0.02, top)
+            if x <= lo:
+                x = min(lo + 0.05, top)
+            if F(x) > 0:
+                hi = x
+                break
+            prev, lo = lo, x
+            if x >= top:
+                return HEADROOM_MAX, len(seen)
+        if hi is None:  # the guesses crept: the last bracket to the top
+            if F(top) <= 0:
+                return HEADROOM_MAX, len(seen)
+            hi = top
+    brentq(F, lo, hi, xtol=1e-3, maxiter=50)
+    return float(math.exp(max(met))), len(seen)
+
+
+def _factor_guess(ga_, gb_, ka, kb, target):
+    """The factor k at which sigma_i^2 = a_i + b_i k^2, fitted through the runs at ka and kb,
+    first reaches target (None when no component grows).
+    """
+    b = (gb_**2 - ga_**2) / (kb**2 - ka**2)
+    a = gb_**2 - b * kb**2
+    roots = [math.sqrt((target**2 - ai) / bi) for ai, bi in zip(a, b) if bi > 0 and target**2 > ai]
+    return min(roots) if roots else None
 
 
 def _headroom(case: Case, target: float, mp, counter) -> dict:
@@ -563,38 +854,6 @@ def _variance_guess(sig, target, xa, xb):
     if not roots or any(bi > 0 and target**2 <= ai for ai, bi in zip(a, b)):
         return None
     return math.log(min(roots))
-
-
-def _no_reference(sig, nominal, solved, common, counter, t0, attribute, mp, headroom):
-    g = sig(SIGMA_MAX)
-    comp = G_NAMES[int(np.argmax(g))]
-    what = _decide(solved.with_reference(SIGMA_MAX), comp, attribute, mp, counter)
-    room = _headroom(nominal.with_reference(SIGMA_MAX), common["target"], mp, counter) if headroom else {}
-    knife = any(v < KNIFE_EDGE for k, v in room.items() if k != "reference")
-    note = (
-        "the target is met with a reference of sigma 1 rad: no reference is needed"
-        + _room_words(room, knife)
-        + _prior_words(what["prior_limited"])
-    )
-    if any(what["prior_limited"].values()):
-        note += " -- so the answer rests on the prior, not on the data"
-    return DesignSolution(
-        reachable=True,
-        attitude_sigma=SIGMA_MAX,
-        stated_sigma=SIGMA_MAX,
-        sigma_g=g,
-        limiting=comp,
-        headroom=room,
-        knife_edge=knife,
-        inside=None,
-        outside=None,
-        floor=None,
-        **what,
-        **common,
-        runs=counter["runs"],
-        seconds=time.perf_counter() - t0,
-        note=note,
-    )
 
 
 @dataclass(frozen=True)
@@ -729,7 +988,8 @@ def _solve_plain(args):
 
 def answer_sentence(sol: DesignSolution, schedule: str = "") -> str:
     """The plain answer of a design solve, every number from ``sol``: the stated reference sigma
-    (rounded down), the margin, the tightest headroom, the source that decides it, the prior.
+    (rounded down), the margin, the limit (smallest headroom, with the stated errors), the
+    reference's own headroom, the knife edges, the largest removal share, the prior.
     """
     s = sol.setup
     sched = schedule or ("a fixed IMU" if s.get("rotation") == "none" else s.get("rotation", ""))
@@ -737,22 +997,22 @@ def answer_sentence(sol: DesignSolution, schedule: str = "") -> str:
     if not sol.reachable:
         return (
             f"With {sched}, {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h is out of reach even with a "
-            f"perfect reference: {sol.limiting} stays at {max(sol.sigma_g) / MGAL:.3g} mGal, set by "
-            f"{_source_words(sol.limiting_source, sol.setup.get('sources', {}))}."
+            f"perfect reference: {sol.limiting} stays at {max(sol.sigma_g) / MGAL:.3g} mGal"
+            + _floor_words(
+                sol.limiting_source, {"removal_share": sol.removal_share}, sol.limiting, s.get("sources", {})
+            )
+            + "."
         )
     mg = f"every stated error ×{1 + sol.margin:g} at once" if sol.margin else "no margin on the stated errors"
-    txt = (
-        f"With {sched}, an attitude reference of at most {sol.stated_sigma / ARCSEC:.3g}″ white noise per "
-        f"{s.get('h', 0):g}-s sample meets {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h ({mg}); "
-        f"{sol.limiting} is the limiting component, set by "
-        f"{_source_words(sol.limiting_source, sol.setup.get('sources', {}))}"
-    )
-    room = {k: v for k, v in sol.headroom.items() if k != "reference"}
-    if room:
-        k = min(room, key=room.get)
-        txt += f"; the tightest headroom is {k}, which alone may grow ×{room[k]:.3g}" + (
-            " (a knife edge)" if sol.knife_edge else ""
+    if sol.attitude_sigma == SIGMA_MAX:
+        head = f"With {sched}, {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h needs no attitude reference ({mg})"
+    else:
+        head = (
+            f"With {sched}, an attitude reference of at most {sol.stated_sigma / ARCSEC:.3g}″ white noise per "
+            f"{s.get('h', 0):g}-s sample meets {tgt} on g1, g2, g3 in {s.get('hours', 0):g} h ({mg}); "
+            f"{sol.limiting} is the limiting component"
         )
+    txt = head + "; " + limit_words(sol)
     if any(sol.prior_limited.values()):
         txt += f"; {', '.join(c for c, v in sol.prior_limited.items() if v)} are the prior's echo"
     return txt + f" (prior: {sol.prior})."
@@ -816,25 +1076,48 @@ def robust_design(
 
 def design_table(solutions: dict) -> str:
     """Markdown: one line per labelled solution: the stated reference sigma (rounded down), the
-    limiting component and source, sigma(g3) and the +-1 % checks.
+    limiting component, the limit (smallest headroom) with its factor, the knife edge, sigma(g3)
+    and the +-1 % checks.
     """
     out = []
     for k, d in solutions.items():
         sig = "out of reach" if not d.reachable else f"{d.stated_sigma / ARCSEC:.3g}"
         chk = ("", "") if d.inside is None else (str(d.inside.meets), str(d.outside.meets))
-        out.append((f"{k}", sig, f"{d.limiting}", f"{d.limiting_source}", f"{d.sigma_g[2] / MGAL:.3g}", *chk))
-    head = ("case", "reference σ (″, stated)", "limiting", "set by", "σ(g3) (mGal)", "×0.99 meets", "×1.01 meets")
+        tight = d.tightest
+        lim = "—" if d.limiting_source is None else d.limiting_source
+        if d.reachable and tight is not None and d.limiting_source not in ("prior",):
+            lim = f"none (all ×{HEADROOM_MAX:g}+)" if tight[1] >= HEADROOM_MAX else f"{tight[0]} (×{tight[1]:.3g})"
+        elif not d.reachable:
+            lim = f"floor: {lim}"
+        knife = (
+            "not evaluated" if d.knife_edge is None else ("yes: " + ", ".join(d.knife_edges) if d.knife_edge else "no")
+        )
+        out.append((f"{k}", sig, f"{d.limiting}", lim, knife, f"{d.sigma_g[2] / MGAL:.3g}", *chk))
+    head = (
+        "case",
+        "reference σ (″, stated)",
+        "limiting component",
+        "limit (headroom ×)",
+        "knife edge",
+        "σ(g3) (mGal)",
+        "×0.99 meets",
+        "×1.01 meets",
+    )
     return Table(head, out).markdown()
 
 
 def headroom_table(sol: DesignSolution) -> str:
-    """Markdown: each source's stated sigma, its share of the limiting variance and its headroom."""
+    """Markdown: each source's sigma at the stated answer (the reference at the answer), its removal
+    share of the limiting variance and its headroom (the limit is the smallest, reference aside).
+    """
     src = sol.setup.get("sources", {})
     out = []
     for k, v in src.items():
         room = sol.headroom.get(k)
         rt = "" if room is None else (f"≥ {HEADROOM_MAX:g}" if room >= HEADROOM_MAX else f"{room:.3g}")
-        sh = sol.attribution.get(k)
+        if k == sol.limiting_source:
+            rt += " (the limit)"
+        sh = sol.removal_share.get(k)
         out.append((f"{k} ({ERROR_SOURCES[k][0]})", source_value_text(k, v), "" if sh is None else f"{sh:.2g}", rt))
-    head = ("error source", "stated σ", "share of σ²(" + sol.limiting + ")", "headroom (may grow ×)")
+    head = ("error source", "σ at the answer", "removal share of σ²(" + sol.limiting + ")", "headroom (may grow ×)")
     return Table(head, out).markdown()

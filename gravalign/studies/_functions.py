@@ -74,22 +74,31 @@ def _sigma(case: Case) -> dict:
     return {f"sigma_{n}": float(s) for n, s in zip(done.run.state_names, done.run.sigma[-1])}
 
 
-def _design(case: Case, target: float = 1e-6, margin: float = 0.0) -> dict:
+def _design(case: Case, target: float = 1e-6, margin: float = 0.0, headroom: float = 0.0) -> dict:
     from gravalign.realins import solve_attitude_sigma
 
-    sol = solve_attitude_sigma(case=case, target=target, margin=margin)
+    sol = solve_attitude_sigma(case=case, target=target, margin=margin, headroom=bool(headroom))
     nan = float("nan")
+    tight = sol.tightest
     out = {
         "reachable": float(sol.reachable),
         "attitude_sigma": nan if sol.attitude_sigma is None else float(sol.attitude_sigma),
         "stated_sigma": nan if sol.stated_sigma is None else float(sol.stated_sigma),
         "limiting": sol.limiting,
-        "limiting_source": sol.limiting_source,
+        "limiting_source": "not computed" if sol.limiting_source is None else sol.limiting_source,
+        "least_headroom": nan if tight is None else float(tight[1]),
+        "knife_edge": nan if sol.knife_edge is None else float(sol.knife_edge),
         "prior_limited": float(sol.prior_limited.get(sol.limiting, False)),
         "runs": float(sol.runs),
     }
     out.update({f"sigma_{n}": float(v) for n, v in zip(G_NAMES, sol.sigma_g)})
     return out
+
+
+def _design_cost(case: Case, target: float = 1e-6, margin: float = 0.0, headroom: float = 0.0) -> float:
+    from gravalign.realins import design_runs
+
+    return _run_cost(case, design_runs(len(case.sources()) + 1, True, bool(headroom)))
 
 
 def _n_values(N):
@@ -121,14 +130,16 @@ STUDIES = {
         "design",
         "the design solver: the largest attitude-reference sigma meeting the target",
         _design,
-        lambda case, **kw: _run_cost(case, 12 + len(case.sources()) + 2),
-        defaults={"target": 1e-6, "margin": 0.0},
+        _design_cost,
+        defaults={"target": 1e-6, "margin": 0.0, "headroom": 0.0},
         units={
             "reachable": "1",
             "attitude_sigma": "rad",
             "stated_sigma": "rad",
             "limiting": "",
             "limiting_source": "",
+            "least_headroom": "1",
+            "knife_edge": "1",
             "prior_limited": "1",
             "runs": "1",
             **{f"sigma_{n}": "m/s^2" for n in G_NAMES},
