@@ -4,6 +4,7 @@ Parts (private): ``_configs`` (aid configurations, :func:`run_config`, :func:`ai
 ``_truth`` (realisability and the nonlinear-truth runs), ``_design`` (design sweeps, pairs,
 plain answers), ``_solver`` (the design solver: the largest reference sigma meeting a target, its margin,
 headroom and the source that decides it),
+``_montecarlo`` (the nonlinear Monte Carlo confirmation of a stated design),
 ``_psi`` (the psi-angle error model, eigen-periods, the longitude direction), ``_peer`` (the inu
 comparison), ``_sensitivity`` (the error-source bars), ``_tide_effect`` (the tide's bias, over a
 year, and what is left when a tide model is subtracted), ``_prior_echo`` (GNSS-only sigma(g_h)
@@ -32,6 +33,13 @@ from gravalign.realins._design import (
     g_sigma_hv,
     pair_study,
     plain_answers,
+)
+from gravalign.realins._montecarlo import (
+    GRAVITY_OF_VARIANT,
+    MonteCarlo,
+    confirm_design,
+    monte_carlo_cost,
+    monte_carlo_point,
 )
 from gravalign.realins._peer import (
     PEER_CASES,
@@ -141,6 +149,11 @@ __all__ = [
     "TideResidualYear",
     "TideYear",
     "TruthNees",
+    "GRAVITY_OF_VARIANT",
+    "MonteCarlo",
+    "confirm_design",
+    "monte_carlo_cost",
+    "monte_carlo_point",
     "aid_table",
     "answer_sentence",
     "aided_truth",

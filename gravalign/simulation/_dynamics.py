@@ -339,6 +339,36 @@ class Dynamics:
             return y[:3], y[3:6], C
         return y[:3] - C @ self.base.q, y[3:6] - C @ self.base.p, C
 
+    def correct(self, y: np.ndarray, dq: np.ndarray, dp: np.ndarray, dbeta: np.ndarray) -> np.ndarray:
+        """The state after an INS reset by an estimate: the errors dq, dp less the estimate,
+        C -> expm(-[dbeta x]) C (so beta -> beta - dbeta to first order).
+
+        Parameters
+        ----------
+        y : (15,) array
+            State before the reset.
+        dq, dp : (3,) arrays
+            Estimated position (m) and momentum (m/s) errors, ou.
+        dbeta : (3,) array
+            Estimated small angle, rad.
+
+        Returns
+        -------
+        (15,) array
+        """
+        C = y[6:].reshape(3, 3)
+        Cn = Rotation.from_rotvec(-np.asarray(dbeta, dtype=float)).as_matrix() @ C
+        dq0, dp0, _ = self.errors(y)
+        y = y.copy()
+        if self.form == "error":
+            y[:3] = dq0 - dq
+            y[3:6] = dp0 - dp
+        else:  # q^ = C q + dq: the errors less the estimate about the new C
+            y[:3] = Cn @ self.base.q + dq0 - dq
+            y[3:6] = Cn @ self.base.p + dp0 - dp
+        y[6:] = Cn.ravel()
+        return y
+
     def turn(self, y: np.ndarray, M_prev: np.ndarray, M_next: np.ndarray, st: np.ndarray) -> np.ndarray:
         """The attitude jump of a finite turn: C -> expm([d x]) C, d = theta M diag(S^g) n (ox);
         q^ and p^ are kept.

@@ -282,7 +282,9 @@ class _Recorder:
                 self.J[k, r] += Mk[i] @ self.bm  # mount bias, turning with the IMU
 
 
-def _integrate(dyn: Dynamics, y: np.ndarray, steps: int, nsub: int, dt: float, h: float, orient, st, record) -> None:
+def _integrate(
+    dyn: Dynamics, y: np.ndarray, steps: int, nsub: int, dt: float, h: float, orient, st, record, after=None
+) -> None:
     """RK4 from y(0) over ``steps`` sampling steps, recording each sample (and the turns' jumps).
 
     Parameters
@@ -304,6 +306,8 @@ def _integrate(dyn: Dynamics, y: np.ndarray, steps: int, nsub: int, dt: float, h
         (:meth:`Dynamics.turn`); None: no jumps.
     record : callable
         ``(k, t, y) -> None``, called at each sample k = 0..K.
+    after : callable, optional
+        ``(k, y) -> y``, called after each sample k = 1..K is recorded (the closed loop's reset).
     """
     record(0, 0.0, y)
     t = 0.0
@@ -318,6 +322,8 @@ def _integrate(dyn: Dynamics, y: np.ndarray, steps: int, nsub: int, dt: float, h
             if np.any(Mn != M):
                 y = dyn.turn(y, M, Mn, st)
         record(k, t, y)
+        if after is not None:
+            y = after(k, y)
 
 
 def _subtract_gnss_position_error(J: np.ndarray, e: np.ndarray, w: np.ndarray) -> None:
@@ -385,6 +391,19 @@ def _add_aid_markov(J: np.ndarray, rng, aids: tuple, h: float, info: dict) -> No
         r += len(a.components)
 
 
+def _add_noises(J, gnss_noise, seed, exp, base, aids, h, info, imu, irng) -> None:
+    """Every noise of the residuals, in place, in the open loop's order: GNSS and aid white noise
+    (seed), the aids' Gauss-Markov errors ((seed, 7)), the IMU's GNSS errors (``irng``).
+    """
+    if gnss_noise:
+        _add_white_noise(J, np.random.default_rng(seed), exp.gnss.sigma_q, base.w, aids)
+    if gnss_noise and any(a.markov for a in aids):
+        _add_aid_markov(J, np.random.default_rng((seed, 7)), aids, h, info)
+    if imu is not None:
+        b = _add_imu_gnss_errors(J, imu, irng, base.w, h)
+        info.update(cq=-b)
+
+
 def _add_imu_gnss_errors(J: np.ndarray, imu: ImuTruth, rng, w: np.ndarray, h: float) -> np.ndarray:
     """The Gauss-Markov GNSS position error b (q_gnss = q + n + b) and the GNSS velocity noise, in place.
 
@@ -438,6 +457,7 @@ def simulate(
     aid_bias=None,
     imu=None,
     field: str = "central",
+    feedback=None,
 ) -> SimulationResult:
     """Simulate the INS on a fixed base and the GNSS residuals of eq. (4).
 
@@ -490,6 +510,14 @@ def simulate(
         (:func:`gravalign.gravity.normal_field`, boule; q its geocentric position in ox).
         With "normal", :func:`gravalign.gravity.normal_experiment` gives the matching
         Earth rate.
+    feedback : callable, optional
+        The closed loop of a real aided INS: ``feedback(k, J_k) -> (9,) or None``, called at each
+        sample k = 1..K with its residual row (noise included); a returned correction
+        (dq, dp, beta) is subtracted from the INS's errors at once (C -> expm(-[dbeta x]) C), as an
+        INS resets its solution with its filter's estimate.  The noises are then drawn before the
+        run, with the IMU's GNSS errors from a generator of their own (``(ImuTruth.seed, 11)``):
+        the same laws, other draws than the open loop's.  ``J`` and ``J_clean`` hold the residuals
+        as the loop saw them (each before its reset) and ``x`` the errors recorded then.
 
     Returns
     -------
@@ -520,17 +548,32 @@ def simulate(
     st = turn_scale(imu, dyn.imu.sg)
     jumps = imu is not None and imu.turn_jumps and np.any(st) and orientation is not None
     record = _Recorder(dyn, g, K, orient, aids, aid_bias)
-    _integrate(dyn, y, K, nsub, dt, h, orient, st if jumps else None, record)
-
-    Jc = record.J
-    J = Jc.copy()
-    if gnss_noise:
-        _add_white_noise(J, np.random.default_rng(seed), exp.gnss.sigma_q, base.w, aids)
     info = {"dt": dt, "form": form, "integrator": "RK4, fixed step"}
-    if gnss_noise and any(a.markov for a in aids):
-        _add_aid_markov(J, np.random.default_rng((seed, 7)), aids, h, info)
+    if feedback is None:
+        _integrate(dyn, y, K, nsub, dt, h, orient, st if jumps else None, record)
+        Jc = record.J
+        J = Jc.copy()
+        _add_noises(J, gnss_noise, seed, exp, base, aids, h, info, imu, dyn.imu.rng)
+    else:
+        if not callable(feedback):
+            raise ValueError(f"feedback must be a callable (k, J_k) -> correction or None, got {feedback!r:.40}")
+        noise = np.zeros_like(record.J)
+        irng = np.random.default_rng((imu.seed, 11)) if imu is not None else None
+        _add_noises(noise, gnss_noise, seed, exp, base, aids, h, info, imu, irng)
+
+        def after(k, y):
+            corr = feedback(k, record.J[k] + noise[k])
+            if corr is None:
+                return y
+            corr = np.asarray(corr, dtype=float)
+            if corr.shape != (9,) or not np.all(np.isfinite(corr)):
+                raise ValueError(f"feedback must return 9 finite numbers (dq, dp, beta) or None, got {corr!r:.60}")
+            return dyn.correct(y, corr[:3], corr[3:6], corr[6:])
+
+        _integrate(dyn, y, K, nsub, dt, h, orient, st if jumps else None, record, after)
+        Jc = record.J
+        J = Jc + noise
     if imu is not None:
-        b = _add_imu_gnss_errors(J, imu, dyn.imu.rng, base.w, h)
-        info.update(cq=-b, sa=dyn.imu.sa, sg=dyn.imu.sg)
+        info.update(sa=dyn.imu.sa, sg=dyn.imu.sg)
     ts = h * np.arange(K + 1)
     return SimulationResult(t=ts, x=record.X, J=J, J_clean=Jc, state_names=STATE_NAMES_3D, gravity=gravity, info=info)

@@ -101,6 +101,18 @@ def _design_cost(case: Case, target: float = 1e-6, margin: float = 0.0, headroom
     return _run_cost(case, design_runs(len(case.sources()) + 1, True, bool(headroom)))
 
 
+def _montecarlo(case: Case, seed: float = 0.0) -> dict:
+    from gravalign.realins import monte_carlo_point
+
+    return monte_carlo_point(case, seed)
+
+
+def _montecarlo_cost(case: Case, seed: float = 0.0) -> float:
+    from gravalign.realins import monte_carlo_cost
+
+    return monte_carlo_cost(case)
+
+
 def _n_values(N):
     from gravalign.conditioning import parse_N, spec_range
 
@@ -144,6 +156,14 @@ STUDIES = {
             "runs": "1",
             **{f"sigma_{n}": "m/s^2" for n in G_NAMES},
         },
+    ),
+    "montecarlo": Study(
+        "montecarlo",
+        "one seed of the nonlinear Monte Carlo of a design: the error of g1..3 at the horizon",
+        _montecarlo,
+        _montecarlo_cost,
+        defaults={"seed": 0.0},
+        units={**{f"error_{n}": "m/s^2" for n in G_NAMES}, **{f"sigma_{n}": "m/s^2" for n in G_NAMES}},
     ),
     "conditioning": Study(
         "conditioning",

@@ -34,6 +34,7 @@ PARAMETERS = {
     "form": ("str", "", "filter form", "case"),
     "target": ("float", "m/s^2", "design target on sigma(g1..3)", "study"),
     "margin": ("float", "1", "design margin F (every stated error x (1 + F))", "study"),
+    "seed": ("float", "1", "montecarlo: the seed of one draw (an integer)", "study"),
     "headroom": ("float", "1", "design: 1 to find each source's headroom and name the limit, 0 not to", "study"),
 }
 
