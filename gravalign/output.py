@@ -116,9 +116,17 @@ def check_output_dir(out, name: str = "out", forbid=(), file_names=()) -> pathli
     return path
 
 
+def _umask() -> int:
+    """The process's umask (read by setting it and back: the one way POSIX offers)."""
+    m = os.umask(0o022)
+    os.umask(m)
+    return m
+
+
 def atomic_write(path, write, mode: str = "wb"):
     """Write ``path`` whole or not at all: ``write(fh)`` fills a temporary sibling, which is then
     renamed into place; on any exception (Ctrl-C included) the sibling is removed and re-raised.
+    The file's mode is 0666 less the umask, as a plain ``open`` makes it (0644 under umask 022).
 
     Parameters
     ----------
@@ -143,6 +151,7 @@ def atomic_write(path, write, mode: str = "wb"):
             write(fh)
             fh.flush()
             os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600: the user's umask decides, as open() would
         os.replace(tmp, path)
     except BaseException:
         try:

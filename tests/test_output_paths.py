@@ -81,3 +81,17 @@ def test_good_paths_pass_and_leave_nothing(tmp_path):
         assert check_output_dir(out) == pathlib.Path(os.fsdecode(os.fsencode(out)))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["link", "real"]  # no probe left, nothing created
     assert list(real.iterdir()) == []
+
+
+@pytest.mark.parametrize("umask,mode", [(0o022, 0o644), (0o077, 0o600), (0o002, 0o664)])
+def test_files_honour_the_umask(tmp_path, umask, mode):
+    import os
+
+    from gravalign.output import atomic_write_text
+
+    old = os.umask(umask)
+    try:
+        p = atomic_write_text(tmp_path / "a.txt", "x")
+    finally:
+        os.umask(old)
+    assert (p.stat().st_mode & 0o777) == mode
