@@ -123,6 +123,7 @@ SUBMODULES = (
     "gravity",
     "figures",
     "explorers",
+    "report",
     "gridmap",
     "lessons",
     "table",

@@ -174,7 +174,8 @@ def case_from_args(args, **fields):
     from gravalign.rotation import parse_rotation
     from gravalign.validation import check_positive
 
-    exp = experiment_from_args(args, h=check_positive("h", args.h))
+    sensors = {k: getattr(args, k) for k in ("sig_v", "sig_f", "sigma_q") if getattr(args, k, None) is not None}
+    exp = experiment_from_args(args, h=check_positive("h", args.h), **sensors)
     prior = Prior.parse(args.sigma0) if args.sigma0 else Prior()
     if args.prior != "independent":
         prior = dc_replace(prior, init=args.prior)  # checked by Prior
@@ -357,6 +358,71 @@ def _design(args):
     return solve_attitude_sigma(case=case, target=target, margin=margin, headroom=args.headroom).as_dict()
 
 
+def _target(text) -> float:
+    """``--target``: ``0.1mGal`` or m/s^2 (a plain number)."""
+    t = str(text).strip()
+    try:
+        val = float(t[:-4]) * 1e-5 if t.lower().endswith("mgal") else float(t)
+    except ValueError:
+        raise ValueError(f"--target must be a number in m/s^2 or NUMBERmGal (0.1mGal), got {text!r:.40}") from None
+    return val
+
+
+def _site(text) -> tuple:
+    """``--site LAT[,LON[,H]]``: deg, deg, m."""
+    parts = str(text).split(",")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        vals = []
+    if not 1 <= len(vals) <= 3 or len(vals) != len(parts):
+        raise ValueError(f"--site must be LAT[,LON[,H]] (deg, deg, m), got {text!r:.60}")
+    return tuple(vals) + (0.0,) * (3 - len(vals))
+
+
+def _report(args):
+    from gravalign.budget import check_budget
+    from gravalign.output import check_output_dir
+    from gravalign.realins import design_runs, monte_carlo_cost
+    from gravalign.report import datasheet_case, design_report, load_datasheet, write_report
+    from gravalign.rotation import parse_rotation
+    from gravalign.validation import check_count
+
+    lat, lon, hgt = _site(args.site)
+    target, margin = _target(args.target), _margin(args.margin)
+    check_output_dir(args.out, "out", file_names=["report.json", "report.md", "report.html"])
+    ds = load_datasheet(args.imu)
+    scheds = [s.strip() for s in args.schedules.split(",") if s.strip()]
+    for s in scheds:
+        parse_rotation(None if s == "none" else s, "--schedules")
+    seeds = check_count("seeds", args.seeds, minimum=0, maximum=100_000)
+    base = datasheet_case(ds, lat, hgt, args.hours, args.h)
+    run = base.check_budget(runs=1)
+    n_src = len(base.sources()) + 1
+    from gravalign.gridmap import workers
+
+    # the solves run here, the seeds on the workers (the Monte Carlo runs only for reachable designs:
+    # this is its upper bound)
+    n_workers = 1 if args.scheduler == "serial" or "://" in str(args.scheduler) else workers()
+    est = len(scheds) * (design_runs(n_src, True, True) * run + seeds * monte_carlo_cost(base) / n_workers)
+    est = check_budget(
+        f"a report of {len(scheds)} schedules with {seeds} Monte Carlo seeds",
+        est,
+        0.0,
+        "ask for fewer seeds (--seeds) or schedules, or a shorter horizon",
+    )[0]
+    _announce("report", est)
+    cmd = (
+        f"python -m gravalign report --imu {args.imu} --site {args.site} --target {args.target} "
+        f"--hours {args.hours:g} --margin {args.margin} --seeds {seeds} --h {args.h:g} "
+        f"--schedules {','.join(scheds)} --out {args.out}"
+    )
+    executor = None if args.scheduler == "serial" else args.scheduler
+    rep = design_report(ds, lat, lon, hgt, target, args.hours, margin, scheds, seeds, args.h, executor, command=cmd)
+    files = write_report(rep, args.out)
+    return {"headline": rep.headline, "confirmed": rep.confirmed, "files": files}
+
+
 def _sweep(args):
     from gravalign.studies import estimate, parse_grid, run_study
     from gravalign.validation import check_count
@@ -441,6 +507,9 @@ CASE_OPTIONS = [
     ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
     ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0 (refused beyond the time/memory estimate)")),
     ("--sigma0", dict(default="", help="prior sigmas, e.g. dq=10,dp=0.1,beta=1e-3,g=1e-3")),
+    ("--sig-v", dict(type=float, default=None, help="gyro sigma^v of eq. (6), rad/s (default the paper's 5e-9)")),
+    ("--sig-f", dict(type=float, default=None, help="accelerometer sigma^f of eq. (6), m/s^2 (default 1e-6)")),
+    ("--sigma-q", dict(type=float, default=None, help="white GNSS position sigma^q of eq. (4), m (default 0.1)")),
     (
         "--prior",
         dict(
@@ -589,6 +658,32 @@ SUBCOMMANDS = {
             ),
             ("--out", dict(default=None, help="NetCDF file, written whole as points finish")),
             ("--resume", dict(action="store_true", help="continue the study in --out")),
+            (
+                "--force",
+                dict(
+                    action="store_true", help="run past the time limit (10 min, a sweep 1 h; the estimate is printed)"
+                ),
+            ),
+        ],
+    ),
+    "report": (
+        _report,
+        "the design report of a datasheet at a site: per schedule the largest reference sigma, its limit, "
+        "knife edges and a nonlinear Monte Carlo, as report.json, report.md and report.html",
+        [
+            ("--imu", dict(required=True, help="the TOML datasheet (gravalign/report/datasheets/*.toml: examples)")),
+            ("--h", dict(type=float, default=20.0, help="step h, s, in [1e-3, 86400]")),
+            ("--hours", dict(type=float, default=24.0, help="horizon T, hours, > 0")),
+            ("--site", dict(required=True, help="LAT[,LON[,H]]: deg, deg, m")),
+            ("--target", dict(default="0.1mGal", help="sigma target on g1..3: 0.1mGal or m/s^2")),
+            ("--margin", dict(default="10%", help="every stated error x (1 + F) at once: 10%% or 0.1")),
+            ("--seeds", dict(type=int, default=100, help="Monte Carlo seeds per design (0: none)")),
+            ("--schedules", dict(default="z180x180:30min,z180:30min,none", help="comma list ('none': fixed)")),
+            (
+                "--scheduler",
+                dict(default="processes", help="serial, processes (all cores) or a Dask address tcp://HOST:PORT"),
+            ),
+            ("--out", dict(required=True, help="output folder (new, empty, or one gravalign wrote)")),
             (
                 "--force",
                 dict(

@@ -73,11 +73,16 @@ class Table:
         Returns
         -------
         str
-            Header line, separator, one line per row.
+            Header line, separator, one line per row; a ``|`` inside a header or cell is escaped.
         """
-        lines = ["| " + " | ".join(self.headers) + " |", "|" + "---|" * len(self.headers)]
+
+        def esc(text) -> str:  # a '|' inside a cell would end it: |g_h| broke the tide tables
+            return str(text).replace("|", "\\|")
+
+        lines = ["| " + " | ".join(esc(h) for h in self.headers) + " |", "|" + "---|" * len(self.headers)]
         lines += [
-            "| " + " | ".join(self.cell(i, j) for j in range(len(self.headers))) + " |" for i in range(len(self.rows))
+            "| " + " | ".join(esc(self.cell(i, j)) for j in range(len(self.headers))) + " |"
+            for i in range(len(self.rows))
         ]
         return "\n".join(lines)
 

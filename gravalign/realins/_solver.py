@@ -681,6 +681,11 @@ def _source_words(src: str, sources: dict) -> str:
     return f"{src} ({ERROR_SOURCES[src][0]}" + (f", {source_value_text(src, val)})" if val else ")")
 
 
+def _factor(v: float) -> str:
+    """A growth factor: four decimals near 1 (x1.0030 is not x1), three digits beyond 1.1."""
+    return f"{v:.4f}" if v < KNIFE_EDGE else f"{v:.3g}"
+
+
 def limit_words(sol: DesignSolution) -> str:
     """The limit of a reachable design in words: the smallest headroom and its source, the
     reference's own headroom, the knife edges and the largest removal share, each from ``sol``.
@@ -698,11 +703,11 @@ def limit_words(sol: DesignSolution) -> str:
     else:
         k, v = tight
         parts.append(
-            f"its limit is {_source_words(k, src)}: with the stated errors it alone may grow ×{v:.3g} before the "
+            f"its limit is {_source_words(k, src)}: with the stated errors it alone may grow ×{_factor(v)} before the "
             "target is missed, the smallest headroom of the stated error sources"
         )
     if "reference" in room:
-        parts.append(f"the reference's own white σ may grow ×{room['reference']:.3g}")
+        parts.append(f"the reference's own white σ may grow ×{_factor(room['reference'])}")
     if sol.knife_edge:
         parts.append(
             f"a knife edge: {', '.join(sol.knife_edges)} grown by {100 * (KNIFE_EDGE - 1):.0f} % alone "
@@ -1086,7 +1091,7 @@ def design_table(solutions: dict) -> str:
         tight = d.tightest
         lim = "—" if d.limiting_source is None else d.limiting_source
         if d.reachable and tight is not None and d.limiting_source not in ("prior",):
-            lim = f"none (all ×{HEADROOM_MAX:g}+)" if tight[1] >= HEADROOM_MAX else f"{tight[0]} (×{tight[1]:.3g})"
+            lim = f"none (all ×{HEADROOM_MAX:g}+)" if tight[1] >= HEADROOM_MAX else f"{tight[0]} (×{_factor(tight[1])})"
         elif not d.reachable:
             lim = f"floor: {lim}"
         knife = (
@@ -1114,7 +1119,7 @@ def headroom_table(sol: DesignSolution) -> str:
     out = []
     for k, v in src.items():
         room = sol.headroom.get(k)
-        rt = "" if room is None else (f"≥ {HEADROOM_MAX:g}" if room >= HEADROOM_MAX else f"{room:.3g}")
+        rt = "" if room is None else (f"≥ {HEADROOM_MAX:g}" if room >= HEADROOM_MAX else _factor(room))
         if k == sol.limiting_source:
             rt += " (the limit)"
         sh = sol.removal_share.get(k)
