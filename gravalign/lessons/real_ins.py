@@ -712,7 +712,8 @@ def plain_answer_numbers(studies: Studies, table, hours: float = 24.0) -> None:
 
 def robust_answer(studies: Studies):
     """The robust design: glues ``r_tie_max``, ``r_tie``, ``r_sigma`` (arcsec), ``r_sentence``,
-    ``r_margin`` (%), ``r_room`` (the least headroom of a source) and the figure ``tie_tradeoff``.
+    ``r_margin`` (%), ``r_room`` and ``r_room_src`` (the least headroom of a stated source, the
+    reference aside, and that source) and the figure ``tie_tradeoff``.
 
     Parameters
     ----------
@@ -736,7 +737,8 @@ def robust_answer(studies: Studies):
             "r_sentence": robust.sentence,
             "r_sigma": robust.solution.stated_sigma / ARCSEC,
             "r_margin": 100 * robust.solution.margin,
-            "r_room": min(v for k, v in robust.solution.headroom.items() if k != "reference"),
+            "r_room": robust.solution.tightest[1],
+            "r_room_src": robust.solution.tightest[0],
         }
     )
     figure("tie_tradeoff", tradeoff_plot(robust.tradeoff))
