@@ -401,10 +401,11 @@ def _report(args):
     n_src = len(base.sources()) + 1
     from gravalign.gridmap import workers
 
-    # the solves run here, the seeds on the workers (the Monte Carlo runs only for reachable designs:
-    # this is its upper bound)
+    # the solves run here, the seeds on the workers
     n_workers = 1 if args.scheduler == "serial" or "://" in str(args.scheduler) else workers()
-    est = len(scheds) * (design_runs(n_src, True, True) * run + seeds * monte_carlo_cost(base) / n_workers)
+    # the solves of every schedule and the Monte Carlo of one design here; the report checks the
+    # Monte Carlo of every reachable design once the solves have said which are
+    est = len(scheds) * design_runs(n_src, True, True) * run + seeds * monte_carlo_cost(base) / n_workers
     est = check_budget(
         f"a report of {len(scheds)} schedules with {seeds} Monte Carlo seeds",
         est,

@@ -475,8 +475,10 @@ def separation_figure(exp: Experiment) -> None:
 
 
 def design_figure(studies: Studies, table) -> None:
-    """Glue the figure ``design`` (the attitude-reference and dwell sweeps) and
-    ``vert_rot_max`` (the largest sigma(g3) of the turned designs, mGal).
+    """Glue the figure ``design`` (the attitude-reference and dwell sweeps),
+    ``vert_rot_max`` (the largest sigma(g3) of the turned designs, mGal) and ``law_off_min``,
+    ``law_off_max`` (%: how far the closed form |G0| sigma_a / sqrt(N) is from the filter's
+    horizontal sigma of the flip schedule between 1 and 10 arcsec).
 
     Parameters
     ----------
@@ -488,12 +490,24 @@ def design_figure(studies: Studies, table) -> None:
     from gravalign.figures import design_plot
     from gravalign.lessons.show import figure
 
+    import numpy as np
+
     att, dwell = studies.attitude, studies.dwell
     figure("design", design_plot(att, dwell, target=1e-6, sigma_f=table.sigma_f))
+    # the closed form |G0| sigma_a / sqrt(N) of a tilt known from N white samples, against the
+    # filter's horizontal sigma of the flip schedule between 1 and 10 arcsec
+    exp = studies.exp
+    n = round(att.hours * 3600 / exp.h)
+    g0 = exp.site.gm / exp.site.radius**2
+    sel = (att.x >= 1.0 - 1e-9) & (att.x <= 10.0 + 1e-9)
+    law = g0 * att.x[sel] * ARCSEC / np.sqrt(n)
+    off = np.abs(law / att.horizontal["z180x180:30min"][sel] - 1)
     values(
         {
             "vert_rot_max": max(att.vertical["z180x180:30min"].max(), dwell.vertical[next(iter(dwell.vertical))].max())
-            / MGAL
+            / MGAL,
+            "law_off_min": 100 * off.min(),
+            "law_off_max": 100 * off.max(),
         }
     )
 
@@ -538,8 +552,9 @@ def design_solutions(studies: Studies):
 
 def sensitivity_figure(studies: Studies) -> None:
     """Glue the figure ``sensitivity`` and the bars the prose names: ``sf_per_ppm``, ``tie_gh``,
-    ``gm_g3``, ``tide_bias_v``, ``tide_bias_h``, ``arw_gh`` (mGal) and ``tie_closed`` (the
-    closed form of a 0.1″ tie, mGal).
+    ``gm_g3``, ``tide_bias_v``, ``tide_bias_h``, ``arw_gh`` (mGal), ``tie_closed`` (the
+    closed form of a 0.1″ tie, mGal), ``sf_needed_ppm`` (the accelerometer scale factor the target
+    allows, ppm) and ``sens_words`` (:meth:`gravalign.realins.Sensitivity.words`).
 
     Parameters
     ----------
@@ -561,6 +576,9 @@ def sensitivity_figure(studies: Studies) -> None:
             "tide_bias_v": sens.bar("tide").bias_v / MGAL,
             "tide_bias_h": sens.bar("tide").bias_h / MGAL,
             "arw_gh": sens.bar("arw").sigma_h / MGAL,
+            # sigma(g3) >= F3 sigma(S) (the bar is at 1 ppm): the scale factor the target needs, ppm
+            "sf_needed_ppm": sens.target / sens.bar("accel_sf").sigma_v,
+            "sens_words": sens.words(),
         }
     )
 

@@ -128,7 +128,7 @@ def monte_carlo_point(case: Case, seed: int, dt: float | None = None) -> dict:
         Seeds ``seed`` (the initial errors), ``seed + 1`` (eq. (6)'s sensor errors), ``seed + 2``
         (GNSS and aid noise), ``seed + 3`` (the IMU's noises), in [0, 2^62].
     dt : float, optional
-        RK4 step, s (default h / n, the largest not above :data:`DT_MAX`; it must divide h).
+        RK4 step, s (default h / n, the largest not above 20 s, ``DT_MAX``; it must divide h).
 
     Returns
     -------

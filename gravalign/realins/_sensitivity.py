@@ -123,6 +123,46 @@ class Sensitivity:
     solver_sigma_g: tuple | None
     setup: dict = field(default_factory=dict)
 
+    def words(self, tol: float = 0.05) -> str:
+        """What each changed assumption does, in words generated from the bars: those that leave
+        both sigmas within ``tol`` of the baseline, and each other one with its factor on
+        sigma(g_h) and sigma(g3), whether it still meets the target, and any prior-limited mark.
+
+        Parameters
+        ----------
+        tol : float
+            Relative change counted as "at the baseline", in (0, 1).
+
+        Returns
+        -------
+        str
+            Markdown.
+        """
+        base = self.bar("baseline")
+        same, moved = [], []
+        for b in self.bars:
+            if b.key == "baseline" or b.is_bias:
+                continue
+            fh, fv = b.sigma_h / base.sigma_h, b.sigma_v / base.sigma_v
+            marks = [n for n, m in (("σ(g_h)", b.prior_limited_h), ("σ(g3)", b.prior_limited_v)) if m]
+            if abs(fh - 1) <= tol and abs(fv - 1) <= tol and not marks:
+                same.append(b.label)
+                continue
+            meets = max(b.sigma_h, b.sigma_v) <= self.target
+            txt = (
+                f"{b.label}: σ(g_h) ×{fh:.3g}, σ(g3) ×{fv:.3g} ({b.sigma_h / MGAL:.3g} and {b.sigma_v / MGAL:.3g} mGal, "
+                + ("still meets the target" if meets else "**misses the target**")
+                + (f"; {' and '.join(marks)} prior-limited" if marks else "")
+                + ")"
+            )
+            moved.append(txt)
+        out = ""
+        if same:
+            out += f"Within {100 * tol:.0f} % of the baseline on both σ: {'; '.join(same)}. "
+        if moved:
+            out += "Beyond it: " + "; ".join(moved) + "."
+        return out.strip()
+
     def bar(self, key: str) -> SensitivityBar:
         """The bar of ``key`` (one of :data:`SENSITIVITY_KEYS` or ``"tide"``)."""
         for b in self.bars:

@@ -187,9 +187,29 @@ def design_report(
     ex, _, close = resolve_executor(executor)
     designs = {}
     try:
+        solved = {}
         for spec, rot in zip(schedules, scheds):
             case = base.replace(rotation=rot)
-            sol = solve_attitude_sigma(case=case, target=target, margin=margin, headroom=True, executor=ex)
+            solved[spec] = (
+                case,
+                solve_attitude_sigma(case=case, target=target, margin=margin, headroom=True, executor=ex),
+            )
+        reach = [spec for spec, (_, sol) in solved.items() if sol.reachable]
+        if seeds and reach:  # the seeds of the reachable designs, checked before any is run
+            from gravalign.budget import check_budget
+            from gravalign.gridmap import workers
+            from gravalign.realins import monte_carlo_cost
+
+            n_w = 1 if ex is None else workers()
+            est = sum(seeds * monte_carlo_cost(solved[s][0]) for s in reach) / n_w
+            check_budget(
+                f"the Monte Carlo of {len(reach)} designs, {seeds} seeds each",
+                est,
+                0.0,
+                "ask for fewer seeds (--seeds), fewer schedules or a shorter horizon",
+            )
+        for spec, rot in zip(schedules, scheds):
+            case, sol = solved[spec]
             mc = None
             if sol.reachable and seeds:
                 mc = confirm_design(case.with_reference(sol.stated_sigma), seeds=seeds, target=target, executor=ex)
@@ -306,6 +326,8 @@ def _assumptions(case) -> tuple:
 
 def _lines(rep: DesignReport, md: bool) -> list:
     """The report's content as Markdown lines or HTML fragments (one source for both)."""
+    from gravalign.case import source_value_text
+
     esc = (lambda s: s) if md else html.escape
     out = []
 
@@ -386,12 +408,12 @@ def _lines(rep: DesignReport, md: bool) -> list:
             rows.append(
                 (
                     k,
-                    f"{v:.4g}",
+                    source_value_text(k, v),
                     "" if share is None else f"{share:.2g}",
                     "" if room is None else ("≥ 1000" if room >= 1e3 else _fmt_factor(room)),
                 )
             )
-        table(("error source", "σ at the answer (SI)", "removal share", "headroom ×"), rows)
+        table(("error source", "σ at the answer", "removal share", "headroom ×"), rows)
     h(2, "Assumptions that decide the answers")
     for a in rep.assumptions:
         out.append(f"- {a}" if md else f"<p class='a'>• {esc(a)}</p>")
