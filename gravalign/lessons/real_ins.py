@@ -487,10 +487,10 @@ def design_figure(studies: Studies, table) -> None:
         For the accelerometers' sigma^f.
     """
     _studies(studies), _table(table)
+    import numpy as np
+
     from gravalign.figures import design_plot
     from gravalign.lessons.show import figure
-
-    import numpy as np
 
     att, dwell = studies.attitude, studies.dwell
     figure("design", design_plot(att, dwell, target=1e-6, sigma_f=table.sigma_f))
