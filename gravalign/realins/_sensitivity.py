@@ -150,7 +150,8 @@ class Sensitivity:
                 continue
             meets = max(b.sigma_h, b.sigma_v) <= self.target
             txt = (
-                f"{b.label}: σ(g_h) ×{fh:.3g}, σ(g3) ×{fv:.3g} ({b.sigma_h / MGAL:.3g} and {b.sigma_v / MGAL:.3g} mGal, "
+                f"{b.label}: σ(g_h) ×{fh:.3g}, σ(g3) ×{fv:.3g} "
+                f"({b.sigma_h / MGAL:.3g} and {b.sigma_v / MGAL:.3g} mGal, "
                 + ("still meets the target" if meets else "**misses the target**")
                 + (f"; {' and '.join(marks)} prior-limited" if marks else "")
                 + ")"
