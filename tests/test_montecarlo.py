@@ -6,8 +6,8 @@ import pytest
 import gravalign as ga
 from gravalign.case import Case
 from gravalign.imu_errors import ImuErrors
-from gravalign.realins import confirm_design, monte_carlo_point
-from gravalign.realins._montecarlo import summarise
+from gravalign.realins import monte_carlo_point, summarise
+from gravalign.report import confirm_design
 from gravalign.units import DEG_PER_RTH
 
 EXP = ga.Experiment.paper(h=60.0)

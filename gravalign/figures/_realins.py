@@ -265,37 +265,49 @@ def tradeoff_plot(trade):
 
     Parameters
     ----------
-    trade : TradeOff
-        From :func:`gravalign.realins.tradeoff` (or ``robust_design(...).tradeoff``).
+    trade : TradeOff or dict of label -> TradeOff
+        From :func:`gravalign.realins.tradeoff` (or ``robust_design(...).tradeoff``); several, of
+        one source, for one curve each (e.g. one per schedule).
 
     Returns
     -------
     matplotlib.figure.Figure
-        White sigma (arcsec) against the source's sigma (arcsec for angles), the largest value
-        marked.
+        White sigma (arcsec) against the source's sigma (arcsec for angles, ppm for scale
+        factors), the largest value of each curve marked.
     """
     from gravalign.case import ERROR_SOURCES
+    from gravalign.units import PPM
 
-    if not hasattr(trade, "attitude_sigma") or not hasattr(trade, "largest"):
-        raise ValueError(f"trade must be a TradeOff (gravalign.realins.tradeoff), got {type(trade).__name__}")
-    angle = ERROR_SOURCES.get(trade.source, ("", ""))[1] == "rad"
-    k = 1 / ARCSEC if angle else 1.0
-    x = np.array(trade.values) * k
-    y = np.array(trade.attitude_sigma) / ARCSEC
+    trades = trade if isinstance(trade, dict) else {"": trade}
+    for t in trades.values():
+        if not hasattr(t, "attitude_sigma") or not hasattr(t, "largest"):
+            raise ValueError(f"trade must be a TradeOff (gravalign.realins.tradeoff), got {type(t).__name__}")
+    sources = {t.source for t in trades.values()}
+    if len(sources) != 1:
+        raise ValueError(f"trade: the curves must vary one source, got {sorted(sources)}")
+    first = next(iter(trades.values()))
+    unit = ERROR_SOURCES.get(first.source, ("", ""))[1]
+    k, xu = (1 / ARCSEC, "″") if unit == "rad" else ((1 / PPM, "ppm") if unit == "1" else (1.0, unit))
     with style():
         fig, ax = plt.subplots(figsize=(6.4, 3.6))
-        ax.plot(x, y, "o-", color=PALETTE[0], label="largest white σ meeting the target")
-        if np.isfinite(trade.largest):
-            ax.axvline(
-                trade.largest * k,
-                color=PALETTE[3],
-                ls=":",
-                lw=1.5,
-                label=f"largest {trade.source} (perfect reference): {trade.largest * k:.3g}" + ("″" if angle else ""),
-            )
-        ax.set_xlabel(f"{trade.source} σ" + (" (″)" if angle else f" ({ERROR_SOURCES[trade.source][1]})"))
+        for n, (label, t) in enumerate(trades.items()):
+            x = np.array(t.values) * k
+            y = np.array(t.attitude_sigma) / ARCSEC
+            c = PALETTE[n % len(PALETTE)]
+            ax.plot(x, y, "o-", color=c, label=label or "largest white σ meeting the target")
+            if np.isfinite(t.largest):
+                ax.axvline(
+                    t.largest * k,
+                    color=c if label else PALETTE[3],
+                    ls=":",
+                    lw=1.5,
+                    label=f"largest {t.source}{' ' + label if label else ''} (perfect reference): {t.largest * k:.3g}"
+                    + ("″" if xu == "″" else f" {xu}"),
+                )
+        ax.set_xlabel(f"{first.source} σ ({xu})")
         ax.set_ylabel("reference white σ (″)")
         ax.set_ylim(bottom=0)
         ax.legend(fontsize=7, loc="upper right")
-        ax.set_title(f"trade-off at {trade.target / MGAL:g} mGal, {trade.setup.get('rotation', '')}", fontsize=9)
+        where = "" if len(trades) > 1 else f", {first.setup.get('rotation', '')}"
+        ax.set_title(f"trade-off at {first.target / MGAL:g} mGal{where}", fontsize=9)
     return fig

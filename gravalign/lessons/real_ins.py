@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from gravalign._params import Experiment
 from gravalign.case import Case
 from gravalign.gridmap import shared_pool
+from gravalign.imu_errors import ImuErrors
 from gravalign.lessons.memo import memo
 from gravalign.lessons.show import markdown, values
 from gravalign.realins import (
@@ -39,7 +40,9 @@ from gravalign.realins import (
     tradeoff,
     truth_nees,
 )
-from gravalign.units import ARCSEC, MGAL
+from gravalign.units import ARCSEC, MGAL, PPM
+
+SF_SCHEDULES = ("z180:30min", "z90:30min", "z180x180:30min")  #: the schedules of the scale-factor trade-off
 
 __all__ = [
     "Studies",
@@ -62,8 +65,10 @@ __all__ = [
     "tide_residual_numbers",
     "plain_answer_numbers",
     "robust_answer",
+    "scale_factor_figure",
     "markov_figure",
     "divergence_table",
+    "SF_SCHEDULES",
 ]
 
 
@@ -178,9 +183,9 @@ def start(exp: Experiment | None = None) -> Studies:
             "nees": job(truth_nees, exp, flip.variant, flip.gravity, flip.config, 2.0, seeds=40),
             "attitude": job(design_sweep, exp),
             "dwell": job(dwell_sweep, exp),
-            "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min"),
-            "design_fixed": job(solve_attitude_sigma, exp, rotation=None),
-            "design_z180_mount": job(solve_attitude_sigma, exp, rotation="z180:30min", aids=mount),
+            "design_z180": job(solve_attitude_sigma, exp, rotation="z180:30min", headroom=True),
+            "design_fixed": job(solve_attitude_sigma, exp, rotation=None, headroom=True),
+            "design_z180_mount": job(solve_attitude_sigma, exp, rotation="z180:30min", aids=mount, headroom=True),
             "design_fixed_mount": job(solve_attitude_sigma, exp, rotation=None, aids=mount),
             "sensitivity": job(sensitivity, exp),
             "tide_z180": job(tide_effect, exp, rotation="z180:30min", aids=("attitude:1arcsec",)),
@@ -195,6 +200,16 @@ def start(exp: Experiment | None = None) -> Studies:
                 "markov",
                 fractions=(0.0, 0.5, 0.9),
             ),
+            # schedules x the accelerometer scale factor
+            **{
+                f"sf_{rot}": job(
+                    tradeoff,
+                    Case(exp=exp, rotation=rot, aids=("attitude:1arcsec",), imu=ImuErrors(accel_scale=0.01 * PPM)),
+                    "accel_scale",
+                    fractions=(0.0, 0.5, 0.9),
+                )
+                for rot in SF_SCHEDULES
+            },
             "peer": job(inu_comparison, 2.0, height_aided=True),
             "divergence": job(inu_simulator_divergence),
         }
@@ -515,7 +530,9 @@ def design_figure(studies: Studies, table) -> None:
 def design_solutions(studies: Studies):
     """The design solver's answer for each schedule and mount; glues ``a_att``,
     ``a_att_z180``, ``a_att_fixed``, ``a_att_z180_mount`` (arcsec, rounded down: the printed value
-    meets), ``z180_g3_margin`` (%) and ``fixed_mount_src``.
+    meets), ``z180_g3_margin`` (%: sigma(g3) under the target, one component), ``fixed_mount_src``
+    and the limit of each reachable design in words (``a_limit_flip``, ``a_limit_z180``,
+    ``a_limit_fixed``, ``a_limit_z180_mount``: :func:`gravalign.realins.limit_words`).
 
     Parameters
     ----------
@@ -527,9 +544,9 @@ def design_solutions(studies: Studies):
         :func:`gravalign.realins.design_table` of the five designs.
     """
     _studies(studies)
-    from gravalign.realins import design_table
+    from gravalign.realins import design_table, limit_words
 
-    sol = memo(solve_attitude_sigma, studies.exp, rotation="z180x180:30min", hours=24.0, target=1e-6)
+    sol = memo(solve_attitude_sigma, studies.exp, rotation="z180x180:30min", hours=24.0, target=1e-6, headroom=True)
     sols = {
         "z180x180:30min": sol,
         "z180:30min": studies.design_z180,
@@ -543,6 +560,10 @@ def design_solutions(studies: Studies):
             "a_att_z180": sols["z180:30min"].stated_sigma / ARCSEC,
             "a_att_fixed": sols["fixed IMU"].stated_sigma / ARCSEC,
             "z180_g3_margin": 100 * (1 - sols["z180:30min"].sigma_g[2] / 1e-6),
+            "a_limit_flip": limit_words(sol),
+            "a_limit_z180": limit_words(sols["z180:30min"]),
+            "a_limit_fixed": limit_words(sols["fixed IMU"]),
+            "a_limit_z180_mount": limit_words(sols["z180:30min, 5″ mount"]),
             "a_att_z180_mount": sols["z180:30min, 5″ mount"].stated_sigma / ARCSEC,
             "fixed_mount_src": sols["fixed IMU, 5″ mount"].limiting_source,
         }
@@ -761,6 +782,24 @@ def robust_answer(studies: Studies):
     )
     figure("tie_tradeoff", tradeoff_plot(robust.tradeoff))
     return markdown(headroom_table(robust.solution))
+
+
+def scale_factor_figure(studies: Studies) -> None:
+    """Glue the figure ``sf_tradeoff`` (the largest reference sigma against the accelerometer scale
+    factor, one curve per schedule) and ``sf_largest_<schedule>`` (the largest scale factor a perfect
+    reference tolerates, ppm; NaN where even none meets).
+
+    Parameters
+    ----------
+    studies : Studies
+    """
+    _studies(studies)
+    from gravalign.figures import tradeoff_plot
+    from gravalign.lessons.show import figure
+
+    trades = {rot: studies.result(f"sf_{rot}") for rot in SF_SCHEDULES}
+    values({f"sf_largest_{rot.split(':')[0]}": t.largest / PPM for rot, t in trades.items()})
+    figure("sf_tradeoff", tradeoff_plot(trades))
 
 
 def markov_figure(studies: Studies) -> None:

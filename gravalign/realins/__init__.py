@@ -37,9 +37,9 @@ from gravalign.realins._design import (
 from gravalign.realins._montecarlo import (
     GRAVITY_OF_VARIANT,
     MonteCarlo,
-    confirm_design,
     monte_carlo_cost,
     monte_carlo_point,
+    summarise,
 )
 from gravalign.realins._peer import (
     PEER_CASES,
@@ -151,9 +151,9 @@ __all__ = [
     "TruthNees",
     "GRAVITY_OF_VARIANT",
     "MonteCarlo",
-    "confirm_design",
     "monte_carlo_cost",
     "monte_carlo_point",
+    "summarise",
     "aid_table",
     "answer_sentence",
     "aided_truth",

@@ -13,19 +13,19 @@ case's own filter (:func:`gravalign.kalman.filter_data`, the gains computed once
 each g component at the horizon, over the seeds, is the design's actual error.
 
 :func:`monte_carlo_point` is one seed (the ``"montecarlo"`` study of :mod:`gravalign.studies`,
-so that a pool or a Dask cluster runs the seeds); :func:`confirm_design` runs the seeds through
-:func:`gravalign.studies.run_study` and judges: the actual RMS of each component with its 99 %
-interval (chi-square with one degree of freedom per seed) against the claimed sigma, and the mean
-normalised error squared (NEES) per component with its 99 % interval.  A component whose RMS
-interval lies wholly above its claimed sigma *exceeds its claim* -- the report says so in its
-headline.
+so that a pool or a Dask cluster runs the seeds); :func:`gravalign.report.confirm_design` runs
+the seeds through :func:`gravalign.studies.run_study` and :func:`summarise` judges: the actual
+RMS of each component with its 99 % interval (chi-square with one degree of freedom per seed)
+against the claimed sigma, and the mean normalised error squared (NEES) per component with its
+99 % interval.  A component whose RMS interval lies wholly above its claimed sigma *exceeds its
+claim* -- the report says so in its headline.
 
 The simulator's gravity is the mechanisation of the variant (``derived-gradient``: the INS
 computes G0 at its own position; ``derived``: at the true position; ``derived-tilt``: a constant
 vector): the printed ``paper`` variant is the flow of no INS and has no Monte Carlo.  The RK4
-step is the measurement step h by default, at most 20 s (``dt``; eq. (6)'s errors are drawn on a grid of
-min(h, 5 s) whatever it is); :func:`monte_carlo_point` at 20 s and at 5 s agree to a few
-hundredths of sigma (tests, h = 60 s; at dt = 60 s the difference is a tenth).
+step is the measurement step h by default, at most 20 s (``dt``; eq. (6)'s errors are drawn on
+a grid of min(h, 5 s) whatever it is); :func:`monte_carlo_point` at 20 s and at 5 s agree to a
+few hundredths of sigma (tests, h = 60 s; at dt = 60 s the difference is a tenth).
 
 Units: SI.
 """
@@ -43,7 +43,7 @@ from gravalign._frames import STATE_NAMES_3D, columns
 from gravalign.case import G_NAMES, Case
 from gravalign.validation import check_count, check_instance
 
-__all__ = ["GRAVITY_OF_VARIANT", "MonteCarlo", "confirm_design", "monte_carlo_point", "monte_carlo_cost"]
+__all__ = ["GRAVITY_OF_VARIANT", "MonteCarlo", "monte_carlo_cost", "monte_carlo_point", "summarise"]
 
 #: model variant -> the simulator's gravity mechanisation whose flow it is
 GRAVITY_OF_VARIANT = {"derived": "true-position", "derived-gradient": "computed", "derived-tilt": "constant"}
@@ -111,9 +111,10 @@ def monte_carlo_cost(case: Case) -> float:
     declared costs (:func:`gravalign.simulation.simulate`, :func:`gravalign.kalman.estimate_run`).
     """
     from gravalign.kalman import estimate_run
-    from gravalign.simulation._ins import _simulate_cost
+    from gravalign.simulation import simulate_cost
 
-    t_sim = _simulate_cost(case.steps, math.ceil(case.exp.h / DT_MAX - 1e-9), len(case.aids))[0]
+    _check_case(case)
+    t_sim = simulate_cost(case.steps, math.ceil(case.exp.h / DT_MAX - 1e-9), len(case.aids))[0]
     return t_sim + 2 * estimate_run(case.n_states, 6, case.steps, case.form, True)[0]
 
 
@@ -204,7 +205,7 @@ def monte_carlo_point(case: Case, seed: int, dt: float | None = None) -> dict:
 
 @dataclass(frozen=True)
 class MonteCarlo:
-    """The Monte Carlo confirmation of one design (:func:`confirm_design`).
+    """The Monte Carlo confirmation of one design (:func:`gravalign.report.confirm_design`).
 
     Attributes
     ----------
@@ -351,40 +352,3 @@ def summarise(seeds, errors, claimed, hours: float, target=None, failed=(), setu
         failed=tuple(failed),
         setup=dict(setup or {}),
     )
-
-
-def confirm_design(
-    case: Case, seeds: int = 100, first_seed: int = 1000, target: float | None = None, executor=None, progress=False
-) -> MonteCarlo:
-    """The nonlinear Monte Carlo of a stated design through the sweep engine (module docstring).
-
-    Parameters
-    ----------
-    case : Case
-        The design as stated (reference at its stated sigma, the stated errors), full horizon.
-    seeds : int
-        Number of seeds, in [2, 100000]; seed i is ``first_seed + 4 i`` (each uses four).
-    first_seed : int
-        In [0, 2^60].
-    target : float, optional
-        The design's target, m/s^2 (recorded).
-    executor : None, "processes", Executor, dask Client or address
-        As :func:`gravalign.studies.run_study`: every engine gives the same numbers.
-    progress : bool or callable
-        As :func:`gravalign.studies.run_study` (default quiet).
-
-    Returns
-    -------
-    MonteCarlo
-    """
-    from gravalign.studies import run_study
-
-    case = _check_case(case)
-    seeds = check_count("seeds", seeds, minimum=2, maximum=100_000)
-    first_seed = check_count("first_seed", first_seed, minimum=0, maximum=2**60)
-    ss = [first_seed + 4 * i for i in range(seeds)]
-    ds = run_study("montecarlo", {"seed": [float(s) for s in ss]}, base=case, executor=executor, progress=progress)
-    err = np.stack([ds[f"error_{n}"].values for n in G_NAMES], axis=1)
-    claimed = [float(np.nanmax(ds[f"sigma_{n}"].values)) for n in G_NAMES]
-    failed = tuple(str(m) for m in ds["error"].values if str(m))
-    return summarise(ss, err, claimed, case.hours, target, failed, case.setup())

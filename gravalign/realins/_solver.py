@@ -876,7 +876,8 @@ class TradeOff:
         The solver's root at each (NaN where out of reach), rad.
     largest : float
         The largest sigma of the source with which a perfect reference still meets the target, SI
-        (the end of the curve; NaN when even zero misses).
+        (the end of the curve; NaN when even zero misses; inf when the largest value its field
+        accepts still meets: the curve then spans that range).
     target : float
         m/s^2.
     setup : dict
@@ -895,7 +896,8 @@ def largest_source(case: Case, source: str, target: float = 1e-6, rtol: float = 
     """The largest sigma of ``source`` with which a perfect reference (SIGMA_MIN) still meets
     ``target`` on g1..3: a root in ln sigma by Brent's method (monotone: a larger error never
     lowers a posterior sigma), taken from the side that meets.  NaN when the source removed
-    (x :data:`~gravalign.case.REMOVED`) already misses.
+    (x :data:`~gravalign.case.REMOVED`) already misses; inf when even the largest value its
+    field accepts still meets (no limit).
     """
     from scipy.optimize import brentq
 
@@ -919,13 +921,17 @@ def largest_source(case: Case, source: str, target: float = 1e-6, rtol: float = 
             met.append(x)
         return f
 
+    from gravalign.case import _UPPER
+
     lo, hi = math.log(current * REMOVED), math.log(current * HEADROOM_MAX)
+    top = math.log(_UPPER[source])
     if F(lo) > 0:
         return float("nan")
-    while F(hi) <= 0:
+    while F(min(hi, top)) <= 0:
+        if hi >= top:  # the largest value the field accepts still meets: no limit to state
+            return float("inf")
         lo, hi = hi, hi + math.log(HEADROOM_MAX)
-        if hi > math.log(current * 1e9):
-            return float(math.exp(lo))
+    hi = min(hi, top)
     brentq(F, lo, hi, xtol=rtol, maxiter=100)
     return float(math.exp(max(met)))
 
@@ -967,8 +973,13 @@ def tradeoff(
     if case.reference is None:
         case = case.with_reference(ARCSEC)
     top = largest_source(case, source, target)
-    if not np.isfinite(top):
+    if np.isnan(top):
         return TradeOff(source, (), (), top, float(target), case.setup())
+    largest = top
+    if np.isinf(top):  # no limit: the curve over the field's whole range
+        from gravalign.case import _UPPER
+
+        top = _UPPER[source]
     vals = [max(f * top, 0.0) for f in fr]
     cases = []
     for v in vals:
@@ -982,7 +993,7 @@ def tradeoff(
     mp = executor.map if executor is not None else map
     sols = list(mp(_solve_plain, [(c, target) for c in cases]))
     roots = tuple(float("nan") if s is None else s for s in sols)
-    return TradeOff(source, tuple(vals), roots, top, float(target), case.setup())
+    return TradeOff(source, tuple(vals), roots, largest, float(target), case.setup())
 
 
 def _solve_plain(args):
@@ -1070,9 +1081,12 @@ def robust_design(
     """
     tie_fraction = check_range("tie_fraction", tie_fraction, 1e-3, 0.999)
     tr = tradeoff(case, "tie", fractions=(0.0, 0.5, 0.9), target=target, executor=executor)
-    if not np.isfinite(tr.largest):
+    if np.isnan(tr.largest):
         raise ValueError(f"no frame tie lets this case meet {target / MGAL:g} mGal, even with a perfect reference")
-    tie = round_down(tie_fraction * tr.largest, 2)
+    from gravalign.case import _UPPER
+
+    top = tr.largest if np.isfinite(tr.largest) else _UPPER["tie"]  # inf: no tie limits it
+    tie = round_down(tie_fraction * top, 2)
     ref = case.reference or Aid("attitude", ARCSEC)
     c = case.replace(aids=(replace_aid(ref, "tie", tie),) + tuple(a for a in case.aids if a.kind != "attitude"))
     sol = solve_attitude_sigma(case=c, target=target, margin=margin, headroom=True, executor=executor)

@@ -5,7 +5,8 @@ Carlo that confirms it or says loudly that it does not; out as JSON, Markdown an
 the same bytes for the same inputs (``python -m gravalign report``).
 
 Parts (private): ``_datasheet`` (the TOML format, its units and checks, the case it makes),
-``_report`` (the report, its rendering and its files).
+``_confirm`` (the nonlinear Monte Carlo of a design through the sweep engine), ``_report`` (the
+report, its rendering and its files).
 
 Examples
 --------
@@ -14,6 +15,7 @@ Examples
 9.8067
 """
 
+from gravalign.report._confirm import confirm_design
 from gravalign.report._datasheet import FIELDS, Datasheet, datasheet_case, load_datasheet, parse_quantity
 from gravalign.report._report import DEFAULT_SCHEDULES, FORMAT, DesignReport, design_report, write_report
 
@@ -22,6 +24,7 @@ __all__ = [
     "FIELDS",
     "FORMAT",
     "Datasheet",
+    "confirm_design",
     "DesignReport",
     "datasheet_case",
     "design_report",

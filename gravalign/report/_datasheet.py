@@ -55,14 +55,15 @@ import re
 import tomllib
 from dataclasses import dataclass, field
 
-G0 = 9.80665  #: m/s^2: standard gravity, for micro-g
+from gravalign.units import ARCSEC, DEG, DEG_PER_HOUR, DEG_PER_RTH, HOUR, MGAL, MICRO_G, MINUTE, PPM
+
 _KINDS = {
-    "time": {"s": 1.0, "min": 60.0, "h": 3600.0},
-    "angle": {"rad": 1.0, "deg": math.pi / 180, "arcmin": math.pi / 180 / 60, "arcsec": math.pi / 180 / 3600},
-    "rate": {"rad/s": 1.0, "deg/h": math.pi / 180 / 3600, "deg/s": math.pi / 180},
-    "arw": {"rad/rts": 1.0, "deg/rth": math.pi / 180 / 60},
-    "accel": {"m/s^2": 1.0, "m/s2": 1.0, "mgal": 1e-5, "ug": 1e-6 * G0, "mg": 1e-3 * G0},
-    "ratio": {"ppm": 1e-6, "1": 1.0},
+    "time": {"s": 1.0, "min": MINUTE, "h": HOUR},
+    "angle": {"rad": 1.0, "deg": DEG, "arcmin": 60 * ARCSEC, "arcsec": ARCSEC},
+    "rate": {"rad/s": 1.0, "deg/h": DEG_PER_HOUR, "deg/s": DEG},
+    "arw": {"rad/rts": 1.0, "deg/rth": DEG_PER_RTH},
+    "accel": {"m/s^2": 1.0, "m/s2": 1.0, "mgal": MGAL, "ug": MICRO_G, "mg": 1e3 * MICRO_G},
+    "ratio": {"ppm": PPM, "1": 1.0},
     "length": {"m": 1.0, "cm": 0.01},
     "speed": {"m/s": 1.0, "cm/s": 0.01},
 }
@@ -251,7 +252,6 @@ def datasheet_case(ds: Datasheet, latitude: float, height: float = 0.0, hours: f
     from gravalign.aids import Aid
     from gravalign.case import Case
     from gravalign.imu_errors import ImuErrors
-    from gravalign.units import ARCSEC
     from gravalign.validation import check_range
 
     latitude = check_range("site latitude", latitude, -90.0, 90.0)

@@ -110,9 +110,9 @@ def _strict(x):
 
 
 def _fmt_factor(v: float) -> str:
-    from gravalign.realins._solver import _factor
+    from gravalign.realins import KNIFE_EDGE
 
-    return _factor(v)
+    return f"{v:.4f}" if v < KNIFE_EDGE else f"{v:.3g}"  # x1.0030 is not x1
 
 
 def _mgal(x) -> str:
@@ -165,7 +165,8 @@ def design_report(
     DesignReport
     """
     from gravalign import __version__
-    from gravalign.realins import answer_sentence, confirm_design, solve_attitude_sigma
+    from gravalign.realins import answer_sentence, solve_attitude_sigma
+    from gravalign.report._confirm import confirm_design
     from gravalign.report._datasheet import Datasheet, datasheet_case, load_datasheet
     from gravalign.rotation import parse_rotation
     from gravalign.validation import check_count, check_range

@@ -7,7 +7,14 @@ the filters' nonlinear truth), ``_verification`` (convergence study, flow-map Ja
 """
 
 from gravalign.simulation._from_prior import simulate_from_prior
-from gravalign.simulation._ins import GRAVITY_MODES, REALISABLE, VARIANT_OF_GRAVITY, SimulationResult, simulate
+from gravalign.simulation._ins import (
+    GRAVITY_MODES,
+    REALISABLE,
+    VARIANT_OF_GRAVITY,
+    SimulationResult,
+    simulate,
+    simulate_cost,
+)
 from gravalign.simulation._sensor_errors import SensorErrors, linear_state, markov_sensor_errors
 from gravalign.simulation._verification import REFERENCE_ERRORS, ConvergenceStudy, convergence_study, flow_jacobian
 
@@ -24,5 +31,6 @@ __all__ = [
     "linear_state",
     "markov_sensor_errors",
     "simulate",
+    "simulate_cost",
     "simulate_from_prior",
 ]

@@ -128,7 +128,7 @@ class SimulationResult:
         return self.J if dims == 3 else self.J[:, [0, 1, 3, 4] + list(range(6, self.J.shape[1]))]
 
 
-def _simulate_cost(steps: int, substeps: int, aids: int) -> tuple[float, float]:
+def simulate_cost(steps: int, substeps: int, aids: int) -> tuple[float, float]:
     """Estimated time (s) and memory (bytes) of :func:`simulate`: ~50 us per right-hand side,
     4 per RK4 substep, ``substeps`` substeps per measurement step; 30 + ``aids`` doubles per stored
     step (18 states, 6 residuals and the working arrays), ``steps + 1`` of them.
@@ -542,7 +542,7 @@ def simulate(
     K = int(np.floor(T / h + 1e-9))
     check_budget(
         f"T = {T:g} s (h = {h:g} s, dt = {dt:g} s)",
-        *_simulate_cost(K, nsub, len(aids)),
+        *simulate_cost(K, nsub, len(aids)),
         "ask for a shorter T or a longer step h",
     )
     st = turn_scale(imu, dyn.imu.sg)
