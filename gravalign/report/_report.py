@@ -84,7 +84,7 @@ class DesignReport:
 
 def write_report(rep: DesignReport, out) -> list:
     """Write ``report.json``, ``report.md`` and ``report.html`` into the folder ``out`` (claimed by
-    :func:`gravalign.output.claim_dir`: new, empty or written by gravalign), each file whole.
+    ``gravalign.output.claim_dir``: new, empty or written by gravalign), each file whole.
 
     Returns
     -------
