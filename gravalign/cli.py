@@ -193,6 +193,29 @@ def case_from_args(args, **fields):
     )
 
 
+def _model_words(variant: str) -> dict:
+    """Which model a run used and whether an INS can implement it (the simulator's mechanisations)."""
+    from gravalign._variants import get_variant
+    from gravalign.simulation import REALISABLE, VARIANT_OF_GRAVITY
+
+    mech = {v: g for g, v in VARIANT_OF_GRAVITY.items()}.get(variant)
+    ok = bool(mech is not None and REALISABLE[mech])
+    if mech is None:
+        note = (
+            f"variant {variant!r} is not the flow of any INS mechanisation of the simulator (the printed paper's "
+            "model is not); --variant derived-gradient is the model of an INS that computes gravity at its own "
+            "position"
+        )
+    elif ok:
+        note = f"variant {variant!r}: the flow of the {mech!r} mechanisation, which an INS can implement"
+    else:
+        note = (
+            f"variant {variant!r}: the flow of the {mech!r} mechanisation, which needs the true attitude and so no "
+            "INS can implement; --variant derived-gradient is the realisable one"
+        )
+    return {"variant": variant, "description": get_variant(variant).description, "realisable": ok, "note": note}
+
+
 def _filter(args):
     from gravalign.budget import horizon_note
     from gravalign.kalman import prior_limits
@@ -222,12 +245,16 @@ def _filter(args):
     idx = list(range(0, steps + 1, every))
     if idx[-1] != steps:
         idx.append(steps)
+    model = _model_words(case.variant)
+    if not model["realisable"]:
+        print(f"note: {model['note']}", file=sys.stderr, flush=True)
     return {
         "t": run.t[idx],
         "state_names": list(done.model.state_names),
         "sigma": run.sigma[idx],
         "form": run.form,
         "variant": case.variant,
+        "model": model,
         **extra,
         "setup": case.setup(),
         **({"note": note} if note else {}),

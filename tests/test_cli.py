@@ -280,3 +280,16 @@ def test_json_flag_chooses_json_and_the_default_is_a_readable_summary(capsys):
     final = out.split("final sigma (SI) at t = 3600 s:")[1]
     line = next(ln for ln in final.splitlines() if ln.strip().startswith("g2:"))
     assert float(line.split(":")[1]) == pytest.approx(g2, rel=1e-5)  # the summary shows 6 digits
+
+
+@pytest.mark.parametrize(
+    "variant,realisable,needle",
+    [("paper", False, "not the flow"), ("derived", False, "no INS can"), ("derived-gradient", True, "can implement")],
+)
+def test_filter_says_which_model_it_ran_and_whether_an_ins_can_implement_it(capsys, variant, realisable, needle):
+    rc = main(["filter", "--variant", variant, "--hours", "0.1", "--h", "60", "--json"])
+    cap = capsys.readouterr()
+    out = json.loads(cap.out)
+    assert rc == 0 and out["model"]["variant"] == variant and out["model"]["realisable"] is realisable
+    assert needle in out["model"]["note"]
+    assert ("note: " in cap.err) is (not realisable)

@@ -164,7 +164,6 @@ def number_sentences():
     out = []
     for ch in CHAPTERS:
         path = ROOT / ch
-        text = path.read_text(encoding="utf-8")
         for s in sentences(path):
             keys = [(m.group(1) or ch.split("/")[1], m.group(2)) for m in GLUE.finditer(s)]
             rest = GLUE.sub("GLUE", s)
