@@ -798,7 +798,11 @@ def scale_factor_figure(studies: Studies) -> None:
     from gravalign.lessons.show import figure
 
     trades = {rot: studies.result(f"sf_{rot}") for rot in SF_SCHEDULES}
+    import numpy as np
+
     values({f"sf_largest_{rot.split(':')[0]}": t.largest / PPM for rot, t in trades.items()})
+    spread = [np.ptp(t.attitude_sigma) / np.max(t.attitude_sigma) for t in trades.values() if len(t.attitude_sigma)]
+    values({"sf_flat_pct": 100 * max(spread)})
     figure("sf_tradeoff", tradeoff_plot(trades))
 
 

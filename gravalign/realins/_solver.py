@@ -718,7 +718,7 @@ def limit_words(sol: DesignSolution) -> str:
     big = sol.largest_share_source
     if big is not None and sol.removal_share.get(big, 0.0) > 0:
         parts.append(
-            f"removing {big} alone would lower σ²({sol.limiting}) by {100 * sol.removal_share[big]:.2g} % "
+            f"removing {big} alone would lower σ²({sol.limiting}) by {100 * sol.removal_share[big]:.3g} % "
             "(its removal share, not a limit)"
         )
     return "; ".join(parts)
