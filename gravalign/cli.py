@@ -440,13 +440,8 @@ def _report(args):
         "ask for fewer seeds (--seeds) or schedules, or a shorter horizon",
     )[0]
     _announce("report", est)
-    cmd = (
-        f"python -m gravalign report --imu {args.imu} --site {args.site} --target {args.target} "
-        f"--hours {args.hours:g} --margin {args.margin} --seeds {seeds} --h {args.h:g} "
-        f"--schedules {','.join(scheds)} --out {args.out}"
-    )
     executor = None if args.scheduler == "serial" else args.scheduler
-    rep = design_report(ds, lat, lon, hgt, target, args.hours, margin, scheds, seeds, args.h, executor, command=cmd)
+    rep = design_report(ds, lat, lon, hgt, target, args.hours, margin, scheds, seeds, args.h, executor)
     files = write_report(rep, args.out)
     return {"headline": rep.headline, "confirmed": rep.confirmed, "files": files}
 

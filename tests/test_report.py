@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from gravalign.cli import main
-from gravalign.report import datasheet_case, design_report, load_datasheet, parse_quantity, write_report
+from gravalign.report import DesignReport, datasheet_case, design_report, load_datasheet, parse_quantity, write_report
 from gravalign.units import ARCSEC
 
 SHEET = """
@@ -149,3 +149,30 @@ def test_report_command_refuses_in_one_line(tmp_path, capsys, args, needle):
     rc = main(argv + args)
     err = capsys.readouterr().err
     assert rc == 2 and needle in err and "Traceback" not in err
+
+
+def test_the_stored_example_regenerates_byte_for_byte_from_its_command(monkeypatch):
+    """The book's example report is what its recorded command gives now (100 seeds, 24 h, on the
+    process pool): a change of the library that changes any of its numbers or words shows here."""
+    from gravalign.report import example_report
+
+    stored = example_report()
+    assert stored.confirmed and stored.command.startswith("python -m gravalign report --imu ")
+    root = __import__("pathlib").Path(__file__).resolve().parents[1]
+    monkeypatch.chdir(root)
+    inp = stored.inputs
+    fresh = design_report(
+        inp["datasheet"]["path"],
+        inp["site"]["latitude_deg"],
+        inp["site"]["longitude_deg"],
+        inp["site"]["height_m"],
+        inp["target_mgal"] * 1e-5,
+        inp["hours"],
+        inp["margin"],
+        tuple(inp["schedules"]),
+        inp["seeds"],
+        inp["h_s"],
+        executor="processes",
+    )
+    assert fresh.json() == stored.json()
+    assert DesignReport.from_json(fresh.json()).markdown() == fresh.markdown()

@@ -17,10 +17,19 @@ Examples
 
 from gravalign.report._confirm import confirm_design
 from gravalign.report._datasheet import FIELDS, Datasheet, datasheet_case, load_datasheet, parse_quantity
-from gravalign.report._report import DEFAULT_SCHEDULES, FORMAT, DesignReport, design_report, write_report
+from gravalign.report._report import (
+    DEFAULT_SCHEDULES,
+    EXAMPLE,
+    FORMAT,
+    DesignReport,
+    design_report,
+    example_report,
+    write_report,
+)
 
 __all__ = [
     "DEFAULT_SCHEDULES",
+    "EXAMPLE",
     "FIELDS",
     "FORMAT",
     "Datasheet",
@@ -28,6 +37,7 @@ __all__ = [
     "DesignReport",
     "datasheet_case",
     "design_report",
+    "example_report",
     "load_datasheet",
     "parse_quantity",
     "write_report",

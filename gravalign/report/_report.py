@@ -44,6 +44,37 @@ class DesignReport:
     headline: str = ""
     extra: dict = field(default_factory=dict)
 
+    @classmethod
+    def from_json(cls, text: str) -> DesignReport:
+        """The report whose :meth:`json` is ``text`` (a stored report: parsed as JSON, never run).
+
+        Parameters
+        ----------
+        text : str
+            As :meth:`json` wrote it.
+
+        Returns
+        -------
+        DesignReport
+        """
+        try:
+            d = json.loads(text)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"text is not a design report's JSON ({str(exc)[:80]})") from None
+        if not isinstance(d, dict) or d.get("format") != FORMAT:
+            raise ValueError(f"text is not a design report of format {FORMAT!r}")
+        try:
+            return cls(
+                inputs=d["inputs"],
+                designs=d["designs"],
+                assumptions=tuple(d["assumptions"]),
+                version=d["version"],
+                command=d["command"],
+                headline=d["headline"],
+            )
+        except (KeyError, TypeError) as exc:
+            raise ValueError(f"text is not a whole design report (missing {exc})") from None
+
     @property
     def confirmed(self) -> bool:
         """Every reachable design's Monte Carlo confirmed it (False if one was not run)."""
@@ -68,9 +99,11 @@ class DesignReport:
         """Strict JSON (``allow_nan=False``), sorted keys: the same bytes for the same inputs."""
         return json.dumps(self.as_dict(), indent=1, sort_keys=True, allow_nan=False, ensure_ascii=False) + "\n"
 
-    def markdown(self) -> str:
-        """The report in Markdown."""
-        return "\n".join(_lines(self, md=True)) + "\n"
+    def markdown(self, level: int = 1) -> str:
+        """The report in Markdown, its title a heading of ``level`` (1..4; sections one below)."""
+        if isinstance(level, bool) or level not in (1, 2, 3, 4):
+            raise ValueError(f"level must be 1, 2, 3 or 4, got {level!r:.40}")
+        return "\n".join(_lines(self, md=True, level=level)) + "\n"
 
     def html(self) -> str:
         """The report as one self-contained HTML page (its figure inline), fitting a phone and
@@ -80,6 +113,24 @@ class DesignReport:
             "<figure>{svg}</figure>", f"<figure>{_figure_svg(self)}</figure>"
         )
         return _PAGE.format(title=html.escape(self.inputs["datasheet"]["name"]), body=body)
+
+
+#: the stored example: the strategic-grade datasheet at 45 deg, the command's defaults (its command
+#: regenerates it byte for byte; tests/test_report.py does)
+EXAMPLE = "strategic-45.json"
+
+
+def example_report() -> DesignReport:
+    """The stored example report (:data:`EXAMPLE`, in the package): the strategic-grade datasheet at
+    45 deg with the command's defaults, its 100-seed Monte Carlo included.
+
+    Returns
+    -------
+    DesignReport
+    """
+    from importlib import resources
+
+    return DesignReport.from_json((resources.files("gravalign.report") / "examples" / EXAMPLE).read_text("utf-8"))
 
 
 def write_report(rep: DesignReport, out) -> list:
@@ -158,7 +209,8 @@ def design_report(
     executor : None, "processes", Executor, dask Client or address
         Runs the solver's side runs and the Monte Carlo seeds (the same numbers on every engine).
     command : str
-        The command line to record (default: the API call's equivalent).
+        The command line to record (default: the one that regenerates this report, its output
+        folder left as ``DIR``: the content does not depend on it).
 
     Returns
     -------
@@ -325,15 +377,16 @@ def _assumptions(case) -> tuple:
     )
 
 
-def _lines(rep: DesignReport, md: bool) -> list:
+def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
     """The report's content as Markdown lines or HTML fragments (one source for both)."""
     from gravalign.case import source_value_text
 
     esc = (lambda s: s) if md else html.escape
     out = []
 
-    def h(level, text):
-        out.append(("#" * level + " " + text) if md else f"<h{level}>{esc(text)}</h{level}>")
+    def h(depth, text):
+        n = depth + level - 1
+        out.append(("#" * n + " " + text) if md else f"<h{n}>{esc(text)}</h{n}>")
 
     def p(text):
         out.append(text + "\n" if md else f"<p>{esc(text)}</p>")
@@ -482,7 +535,7 @@ table {{ border-collapse: collapse; font-size: 0.9rem; }}
 th, td {{ border: 1px solid #ccc; padding: 0.2rem 0.4rem; text-align: left; }}
 figure svg {{ max-width: 100%; height: auto; }}
 pre {{ white-space: pre-wrap; word-break: break-all; background: #f4f4f4; padding: 0.5rem; }}
-p, td {{ overflow-wrap: anywhere; }}
+p {{ overflow-wrap: anywhere; }} td {{ overflow-wrap: break-word; }}
 @media print {{ figure, table, pre {{ break-inside: avoid; }} .scroll {{ overflow: visible; }} }}
 </style></head>
 <body>
