@@ -13,6 +13,9 @@ EXTRAS = {
     "ipywidgets": "book",
     "dask": "scale",
     "distributed": "scale",
+    "jupytext": "book",
+    "nbformat": "book",
+    "myst_nb": "book",
 }
 
 

@@ -149,19 +149,42 @@ class Gnss:
         object.__setattr__(self, "sigma_q", _triple("sigma_q", self.sigma_q, _ranged("sigma_q")))
 
 
-@dataclass(frozen=True)
+_SHORTCUTS = {
+    "latitude": "site",
+    "radius": "site",
+    "earth_rate": "site",
+    "gm": "site",
+    "lam_v": "sensors",
+    "sig_v": "sensors",
+    "lam_f": "sensors",
+    "sig_f": "sensors",
+}
+
+
+@dataclass(frozen=True, init=False)
 class Experiment:
     """Everything a model needs: site, sensors, GNSS, step, variant and dimension.
 
     Parameters
     ----------
     site, sensors, gnss : Site, Sensors, Gnss
+        Default: the paper's (Sec. 2).
     h : float
         Measurement step, s, > 0 (paper: h = 20 s for Figs. 2-7, 100 s for Fig. 1).
     variant : str
         Name of a registered model variant (see :func:`gravalign`).
     dims : int
         3 for the 18-state model, 2 for the paper's 14-state 2D variant.
+    **shortcuts
+        Fields of the site (``latitude``, ``radius``, ``earth_rate``, ``gm``), of the sensors
+        (``lam_v``, ``sig_v``, ``lam_f``, ``sig_f``) or ``sigma_q``, as :meth:`replace` takes them;
+        each is also readable as an attribute (``exp.latitude``).
+
+    Examples
+    --------
+    >>> exp = Experiment(latitude=30.0, sig_f=2e-6)
+    >>> exp.latitude, exp.sig_f, exp.h
+    (30.0, (2e-06, 2e-06, 2e-06), 20.0)
     """
 
     site: Site = field(default_factory=Site)
@@ -170,6 +193,26 @@ class Experiment:
     h: float = 20.0
     variant: str = "paper"
     dims: int = 3
+
+    def __init__(self, site=None, sensors=None, gnss=None, h=20.0, variant="paper", dims=3, **shortcuts):
+        for name, v, cls in (("site", site, Site), ("sensors", sensors, Sensors), ("gnss", gnss, Gnss)):
+            object.__setattr__(self, name, cls() if v is None else v)
+        object.__setattr__(self, "h", h)
+        object.__setattr__(self, "variant", variant)
+        object.__setattr__(self, "dims", dims)
+        self.__post_init__()
+        if shortcuts:
+            new = self.replace(**shortcuts)  # checks every name and value
+            for name in ("site", "sensors", "gnss"):
+                object.__setattr__(self, name, getattr(new, name))
+
+    def __getattr__(self, name: str):
+        """``exp.latitude``, ``exp.sig_f``, ``exp.sigma_q``, ...: the site's, sensors' and GNSS's fields."""
+        if name in _SHORTCUTS:
+            return getattr(object.__getattribute__(self, _SHORTCUTS[name]), name)
+        if name == "sigma_q":
+            return object.__getattribute__(self, "gnss").sigma_q
+        raise AttributeError(f"{type(self).__name__!r} object has no attribute {name!r}")
 
     def __post_init__(self) -> None:
 

@@ -1205,3 +1205,29 @@ def test_out_of_range_physical_parameters_name_themselves(data):
     with pytest.raises(ValueError) as exc:
         ga.Experiment.paper(**{name: x})
     assert name in str(exc.value)
+
+
+def test_experiment_takes_and_shows_the_site_and_sensor_fields():
+    """Experiment(latitude=...) as a user writes it; exp.latitude read back; a misspelt name refused."""
+    import gravalign as ga
+
+    e = ga.Experiment(latitude=30.0, sig_f=2e-6, sigma_q=0.2, h=60.0)
+    assert (e.latitude, e.sig_f, e.sigma_q, e.h) == (30.0, (2e-6,) * 3, (0.2,) * 3, 60.0)
+    assert e == ga.Experiment.paper(latitude=30.0, sig_f=2e-6, sigma_q=0.2, h=60.0)
+    assert ga.Experiment() == ga.Experiment.paper() and ga.Experiment().radius == ga.units.EARTH_RADIUS
+    with pytest.raises(ValueError, match="lattitude"):
+        ga.Experiment(lattitude=30.0)
+    with pytest.raises(ValueError, match="latitude"):
+        ga.Experiment(latitude=95.0)
+    with pytest.raises(AttributeError, match="nonsense"):
+        e.nonsense  # noqa: B018
+
+
+def test_a_missing_optional_package_names_its_extra(monkeypatch):
+    import sys
+
+    from gravalign.lessons.practice import write_practice
+
+    monkeypatch.setitem(sys.modules, "jupytext", None)  # import jupytext now raises ModuleNotFoundError
+    with pytest.raises(ImportError, match=r"pip install 'gravalign\[book\]'"):
+        write_practice("/nonexistent-never-written", None)

@@ -244,8 +244,9 @@ def solution(exercise_id: str):
             f"{exercise_id}: the solution is in the built book's chapter {ex.chapter!r} (its collapsed "
             f"'Solution' below the exercise); this installation has no book sources"
         )
-    import jupytext
+    from gravalign._optional import optional_import
 
+    jupytext = optional_import("jupytext", "reading a chapter's solution")
     nb = jupytext.read(path)
     inside, parts = False, []
     for cell in nb.cells:
@@ -294,8 +295,9 @@ def write_practice(out, chapters=None) -> list:
     list of str
         The files written.
     """
-    import jupytext
+    from gravalign._optional import optional_import
 
+    jupytext = optional_import("jupytext", "writing the practice notebooks")
     from gravalign.lessons.exercises import EXERCISES
     from gravalign.output import atomic_write_text, check_output_dir, claim_dir
 

@@ -112,6 +112,9 @@ class DesignReport:
         body = "\n".join(_lines(self, md=False)).replace(
             "<figure>{svg}</figure>", f"<figure>{_figure_svg(self)}</figure>"
         )
+        trades = _trade_svg(self)
+        if trades:
+            body = body.replace("<!--trades-->", f"<figure>{trades}</figure>")
         return _PAGE.format(title=html.escape(self.inputs["datasheet"]["name"]), body=body)
 
 
@@ -271,12 +274,15 @@ def design_report(
             for k in ("seconds", "runs"):
                 d.pop(k)  # machine-dependent: the report is the same bytes everywhere
             mcd = None if mc is None else mc.as_dict()
+            trade = _tradeoff(case, sol, target, ex) if sol.reachable else None
             designs[spec] = {
                 "label": label,
                 "solution": d,
                 "sentence": answer_sentence(sol, "a fixed IMU" if rot.kind == "none" else label),
                 "monte_carlo": mcd,
                 "monte_carlo_sentence": _mc_sentence(mcd, target) if mcd else "",
+                "tradeoff": trade,
+                "tradeoff_sentence": _trade_sentence(trade) if trade else "",
             }
     finally:
         close()
@@ -307,6 +313,46 @@ def design_report(
     from dataclasses import replace
 
     return replace(rep, headline=_headline(rep, target))
+
+
+def _tradeoff(case, sol, target: float, ex) -> dict | None:
+    """The reference's white sigma against the design's limit (its tie when no source limits it):
+    :func:`gravalign.realins.tradeoff` at the stated errors (no margin).
+    """
+    import math
+
+    from gravalign.realins import tradeoff
+
+    src = sol.limiting_source
+    if src in (None, "none", "prior", "not attributed"):
+        src = "tie"
+    tr = tradeoff(case, src, fractions=(0.0, 0.5, 0.9), target=target, executor=ex)
+    return {
+        "source": tr.source,
+        "values": list(tr.values),
+        "attitude_sigma": [None if (a is None or not math.isfinite(a)) else a for a in tr.attitude_sigma],
+        "largest": tr.largest,
+        "target": tr.target,
+    }
+
+
+def _trade_sentence(t: dict) -> str:
+    from gravalign.case import source_value_text
+
+    src = t["source"]
+    if not t["values"]:
+        return f"Trade-off against {src}: even with {src} removed the target is missed."
+    top = t["largest"]
+    lim = (
+        f"no value of {src} its field accepts breaks the design with a perfect reference"
+        if top is None or not math.isfinite(top)
+        else f"the largest {src} a perfect reference tolerates is {source_value_text(src, top)}"
+    )
+    pts = ", ".join(
+        f"{source_value_text(src, v)} → {'out of reach' if a is None else f'{a / ARCSEC:.3g}″'}"
+        for v, a in zip(t["values"], t["attitude_sigma"])
+    )
+    return f"Trade-off with the stated errors (no margin): {lim}; the reference's largest white σ against {src}: {pts}."
 
 
 def _mc_sentence(mc: dict, target: float) -> str:
@@ -455,6 +501,8 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
         p(d["sentence"])
         if d["monte_carlo_sentence"]:
             p(d["monte_carlo_sentence"])
+        if d.get("tradeoff_sentence"):
+            p(d["tradeoff_sentence"])
         rows = []
         for k, v in s["setup"]["sources"].items():
             room = s["headroom"].get(k)
@@ -468,6 +516,12 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
                 )
             )
         table(("error source", "σ at the answer", "removal share", "headroom ×"), rows)
+    if not md and any(d.get("tradeoff") for d in rep.designs.values()):
+        out.append("<!--trades-->")
+        out.append(
+            "<figcaption>The reference's largest white σ against each reachable design's limiting source, "
+            "each point a root of the design solver, with the stated errors.</figcaption>"
+        )
     h(2, "Assumptions that decide the answers")
     for a in rep.assumptions:
         out.append(f"- {a}" if md else f"<p class='a'>• {esc(a)}</p>")
@@ -482,13 +536,48 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
     return out
 
 
-def _figure_svg(rep: DesignReport) -> str:
-    """Claimed sigma against the Monte Carlo's RMS, as an inline SVG (deterministic bytes)."""
+def _svg(fig) -> str:
+    """A matplotlib figure as SVG text without its XML header (deterministic: no date, fixed ids)."""
     import io
 
+    import matplotlib.pyplot as plt
+
+    buf = io.StringIO()
+    fig.savefig(buf, format="svg", metadata={"Date": None})
+    plt.close(fig)
+    svg = buf.getvalue()
+    return svg[svg.index("<svg") :]
+
+
+def _trade_svg(rep: DesignReport) -> str:
+    """The trade-off curves of the reachable designs (:func:`gravalign.figures.tradeoff_plot`), SVG."""
     import matplotlib
 
-    matplotlib.use("Agg")
+    from gravalign.figures import tradeoff_plot
+    from gravalign.realins import TradeOff
+
+    svgs = []
+    with matplotlib.rc_context({"svg.hashsalt": "gravalign", "svg.fonttype": "none"}):
+        for d in rep.designs.values():
+            t = d.get("tradeoff")
+            if not t or not t["values"]:
+                continue
+            nan = float("nan")
+            tr = TradeOff(
+                t["source"],
+                tuple(t["values"]),
+                tuple(nan if a is None else a for a in t["attitude_sigma"]),
+                nan if t["largest"] is None else t["largest"],
+                t["target"],
+                {"rotation": d["label"]},
+            )
+            svgs.append(_svg(tradeoff_plot({d["label"]: tr})))
+    return "".join(svgs)
+
+
+def _figure_svg(rep: DesignReport) -> str:
+    """Claimed sigma against the Monte Carlo's RMS, as an inline SVG (deterministic bytes)."""
+    import matplotlib
     import matplotlib.pyplot as plt
 
     with matplotlib.rc_context({"svg.hashsalt": "gravalign", "svg.fonttype": "none"}):
@@ -517,11 +606,7 @@ def _figure_svg(rep: DesignReport) -> str:
         ax.set_xticks(ticks, labels, fontsize=7)
         ax.set_ylabel("σ of g (mGal)")
         fig.tight_layout()
-        buf = io.StringIO()
-        fig.savefig(buf, format="svg", metadata={"Date": None})
-        plt.close(fig)
-    svg = buf.getvalue()
-    return svg[svg.index("<svg") :]
+        return _svg(fig)
 
 
 _PAGE = """<!DOCTYPE html>
