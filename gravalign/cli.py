@@ -432,7 +432,10 @@ def _report(args):
     n_workers = 1 if args.scheduler == "serial" or "://" in str(args.scheduler) else workers()
     # the solves of every schedule and the Monte Carlo of one design here; the report checks the
     # Monte Carlo of every reachable design once the solves have said which are
-    est = len(scheds) * design_runs(n_src, True, True) * run + seeds * monte_carlo_cost(base) / n_workers
+    # per schedule: the solve with its headroom, and the trade-off (its largest value, ~12 runs, and
+    # three plain solves)
+    per = design_runs(n_src, True, True) + 12 + 3 * design_runs(n_src, False, False)
+    est = len(scheds) * per * run + seeds * monte_carlo_cost(base) / n_workers
     est = check_budget(
         f"a report of {len(scheds)} schedules with {seeds} Monte Carlo seeds",
         est,
