@@ -59,7 +59,7 @@ from gravalign.rotation import model_schedule, parse_rotation
 from gravalign.units import ARCSEC, MGAL
 from gravalign.validation import check_flag, check_instance, check_positive
 
-__all__ = ["Case", "CaseRun", "ERROR_SOURCES", "G_NAMES", "REMOVED", "source_value_text"]
+__all__ = ["Case", "CaseRun", "ERROR_SOURCES", "G_NAMES", "REMOVED", "design_runs", "source_value_text"]
 
 G_NAMES = ("g1", "g2", "g3")  #: the gravity states of eq. (3)
 REMOVED = 1e-3  #: factor on a source's sigma that stands for "removed" (variance x1e-6)
@@ -508,6 +508,26 @@ class Case:
             parts.append(self.imu.label)
         parts += [f"{self.prior.init} prior", f"{self.hours:g} h"]
         return ", ".join(parts)
+
+
+def design_runs(n_sources: int, attribute: bool = True, headroom: bool = False) -> int:
+    """Covariance runs a design solve is estimated to make: ~12 for the root and its checks, one
+    per source for the removal shares and one for the knife-edge test, ~6 more per source for the
+    headroom (the one estimate of a solve: the solver, the command line and the sweeps use it; here, so that
+    the command line refuses a solve before the solver is imported).
+
+    Parameters
+    ----------
+    n_sources : int
+        Error sources of the case (the reference counted).
+    attribute, headroom : bool
+        As :func:`gravalign.realins.solve_attitude_sigma`.
+
+    Returns
+    -------
+    int
+    """
+    return 12 + (2 * n_sources if attribute else 0) + (7 * n_sources if headroom else 0)
 
 
 def source_value_text(name: str, value: float) -> str:

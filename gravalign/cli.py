@@ -373,7 +373,7 @@ def _design(args):
     margin = _margin(args.margin)
     case = case_from_args(args, hours=args.hours)
     # the solver's own estimate (design_runs), checked here before the solve starts
-    from gravalign.realins import design_runs, solve_attitude_sigma
+    from gravalign.case import design_runs
 
     solved = case.scaled({k: 1.0 + margin for k in case.sources() if k != "reference"}) if margin else case
     est = solved.check_budget(
@@ -381,6 +381,7 @@ def _design(args):
         what=f"a design solve of {case.hours:g} h (h = {case.exp.h:g} s)",
     )
     _announce("design", est)
+    from gravalign.realins import solve_attitude_sigma
 
     return solve_attitude_sigma(case=case, target=target, margin=margin, headroom=args.headroom).as_dict()
 
@@ -409,8 +410,9 @@ def _site(text) -> tuple:
 
 def _report(args):
     from gravalign.budget import check_budget
+    from gravalign.case import design_runs
     from gravalign.output import check_output_dir
-    from gravalign.realins import design_runs, monte_carlo_cost
+    from gravalign.realins import monte_carlo_cost
     from gravalign.report import datasheet_case, design_report, load_datasheet, write_report
     from gravalign.rotation import parse_rotation
     from gravalign.validation import check_count

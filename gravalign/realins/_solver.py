@@ -58,7 +58,7 @@ from gravalign._frames import columns
 from gravalign._params import Experiment, check_experiment
 from gravalign._prior import Prior
 from gravalign.aids import Aid
-from gravalign.case import ERROR_SOURCES, G_NAMES, REMOVED, Case, source_value_text
+from gravalign.case import ERROR_SOURCES, G_NAMES, REMOVED, Case, design_runs, source_value_text
 from gravalign.imu_errors import ImuErrors
 from gravalign.table import Table
 from gravalign.units import ARCSEC, MGAL
@@ -267,25 +267,6 @@ def _legacy_case(exp, variant, rotation, hours, aids, prior, errors):
         prior=Prior() if prior is None else prior,
         hours=hours,
     )
-
-
-def design_runs(n_sources: int, attribute: bool = True, headroom: bool = False) -> int:
-    """Covariance runs a design solve is estimated to make: ~12 for the root and its checks, one
-    per source for the removal shares and one for the knife-edge test, ~6 more per source for the
-    headroom (the one estimate of a solve: the solver, the command line and the sweeps use it).
-
-    Parameters
-    ----------
-    n_sources : int
-        Error sources of the case (the reference counted).
-    attribute, headroom : bool
-        As :func:`solve_attitude_sigma`.
-
-    Returns
-    -------
-    int
-    """
-    return 12 + (2 * n_sources if attribute else 0) + (7 * n_sources if headroom else 0)
 
 
 def _bracket(F, sig, target: float, x0: float, f0: float, floored: bool, lo_x: float, hi_x: float) -> tuple:

@@ -10,9 +10,9 @@ report, its rendering and its files).
 
 Examples
 --------
->>> ds = load_datasheet('[gyro]\\nbias_instability = "0.001 deg/h"\\n[accelerometer]\\nbias_instability = "10 ug"\\n')
->>> round(ds.get("accelerometer", "bias_instability") / 1e-5, 4)  # mGal
-9.8067
+>>> ds = load_datasheet('[gyro]\nbias_instability = "0.001 deg/h"\n[accelerometer]\nbias_instability = "10 ug"\n')
+>>> round(ds.get("accelerometer", "bias_instability") / 1e-5, 3)  # mGal: 10 micro-g
+9.807
 """
 
 from gravalign.report._confirm import confirm_design

@@ -376,7 +376,7 @@ def _mc_sentence(mc: dict, target: float) -> str:
 
 def _headline(rep: DesignReport, target: float) -> str:
     ok, bad, out = [], [], []
-    for d in rep.designs.values():
+    for d in _designs(rep):
         s = d["solution"]
         if not s["reachable"]:
             out.append(d["label"])
@@ -423,6 +423,19 @@ def _assumptions(case) -> tuple:
     )
 
 
+def _designs(rep: DesignReport) -> list:
+    """The designs in the order of the schedules asked for (a stored report's dict is sorted)."""
+    return [rep.designs[s] for s in rep.inputs["schedules"] if s in rep.designs]
+
+
+def _sources(d: dict) -> list:
+    """(name, sigma) of a design's sources in the order of :data:`gravalign.case.ERROR_SOURCES`."""
+    from gravalign.case import ERROR_SOURCES
+
+    src = d["solution"]["setup"]["sources"]
+    return [(k, src[k]) for k in ERROR_SOURCES if k in src]
+
+
 def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
     """The report's content as Markdown lines or HTML fragments (one source for both)."""
     from gravalign.case import source_value_text
@@ -462,7 +475,7 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
         f"every stated error ×{1 + inp['margin']:g} at once for the answer."
     )
     rows = []
-    for d in rep.designs.values():
+    for d in _designs(rep):
         s, mc = d["solution"], d["monte_carlo"]
         room = {k: v for k, v in s["headroom"].items() if k != "reference"}
         tight = min(room, key=room.get) if room else None
@@ -495,7 +508,7 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
             "<figcaption>Claimed σ (bars) and the actual RMS error of the nonlinear Monte Carlo with its "
             "99 % interval (points), per schedule and component; dashed: the target.</figcaption>"
         )
-    for d in rep.designs.values():
+    for d in _designs(rep):
         s = d["solution"]
         h(2, d["label"])
         p(d["sentence"])
@@ -504,7 +517,7 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
         if d.get("tradeoff_sentence"):
             p(d["tradeoff_sentence"])
         rows = []
-        for k, v in s["setup"]["sources"].items():
+        for k, v in _sources(d):
             room = s["headroom"].get(k)
             share = s["removal_share"].get(k)
             rows.append(
@@ -558,7 +571,7 @@ def _trade_svg(rep: DesignReport) -> str:
 
     svgs = []
     with matplotlib.rc_context({"svg.hashsalt": "gravalign", "svg.fonttype": "none"}):
-        for d in rep.designs.values():
+        for d in _designs(rep):
             t = d.get("tradeoff")
             if not t or not t["values"]:
                 continue
@@ -584,7 +597,7 @@ def _figure_svg(rep: DesignReport) -> str:
         fig, ax = plt.subplots(figsize=(6.4, 3.2))
         x = 0
         ticks, labels = [], []
-        for d in rep.designs.values():
+        for d in _designs(rep):
             s, mc = d["solution"], d["monte_carlo"]
             for i, n in enumerate(("g1", "g2", "g3")):
                 ax.bar(x, s["sigma_g"][i] / MGAL if s["reachable"] else 0, color="#9ab", width=0.8)

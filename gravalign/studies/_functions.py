@@ -96,7 +96,7 @@ def _design(case: Case, target: float = 1e-6, margin: float = 0.0, headroom: flo
 
 
 def _design_cost(case: Case, target: float = 1e-6, margin: float = 0.0, headroom: float = 0.0) -> float:
-    from gravalign.realins import design_runs
+    from gravalign.case import design_runs
 
     return _run_cost(case, design_runs(len(case.sources()) + 1, True, bool(headroom)))
 
