@@ -273,7 +273,7 @@ def tradeoff_plot(trade):
     -------
     matplotlib.figure.Figure
         White sigma (arcsec) against the source's sigma (arcsec for angles, ppm for scale
-        factors), the largest value of each curve marked.
+        factors, mGal for accelerations), the largest value of each curve marked.
     """
     from gravalign.case import ERROR_SOURCES
     from gravalign.units import PPM
@@ -287,7 +287,7 @@ def tradeoff_plot(trade):
         raise ValueError(f"trade: the curves must vary one source, got {sorted(sources)}")
     first = next(iter(trades.values()))
     unit = ERROR_SOURCES.get(first.source, ("", ""))[1]
-    k, xu = (1 / ARCSEC, "″") if unit == "rad" else ((1 / PPM, "ppm") if unit == "1" else (1.0, unit))
+    k, xu = {"rad": (1 / ARCSEC, "″"), "1": (1 / PPM, "ppm"), "m/s^2": (1 / MGAL, "mGal")}.get(unit, (1.0, unit))
     with style():
         fig, ax = plt.subplots(figsize=(6.4, 3.6))
         for n, (label, t) in enumerate(trades.items()):

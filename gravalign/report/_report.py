@@ -486,7 +486,7 @@ def _lines(rep: DesignReport, md: bool, level: int = 1) -> list:
                 s["limiting"],
                 "—" if s["limiting_source"] is None else s["limiting_source"],
                 "—" if tight is None else _fmt_factor(room[tight]),
-                {None: "not evaluated", True: "yes", False: "no"}[s["knife_edge"]],
+                ("—" if not s["reachable"] else {None: "not evaluated", True: "yes", False: "no"}[s["knife_edge"]]),
                 "—" if mc is None else mc["verdict"].split(":")[0],
             )
         )
