@@ -5,7 +5,7 @@ top-level package or of a main module, one of its parameters and a wrong value f
 type (str, bool, complex, None), a non-finite number (nan, inf), a value out of range, a wrong
 shape, or a bad element inside an array or a sequence -- replaces that one argument of a call
 that is known to succeed, and asserts a ValueError whose message names the parameter.  The
-expected outcome comes from the README's rules, not from the code under test.
+expected outcome comes from USAGE.md's rules, not from the code under test.
 """
 
 import datetime
@@ -1189,8 +1189,8 @@ def check_pick(pick):
 @settings(derandomize=True, max_examples=300, deadline=None, database=None)
 @given(st.data())
 def test_out_of_range_physical_parameters_name_themselves(data):
-    """Any float outside the README's range of a physical parameter (validation.RANGES), or a
-    non-finite one, is refused naming it; the range is the README's table, not the code's."""
+    """Any float outside USAGE.md's range of a physical parameter (validation.RANGES), or a
+    non-finite one, is refused naming it; the range is USAGE.md's table, not the code's."""
     from gravalign.validation import RANGES
 
     name = data.draw(st.sampled_from(sorted(k for k in RANGES if k != "gm")))

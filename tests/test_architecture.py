@@ -1,7 +1,7 @@
 """The package's architecture, checked: lint clean, no import cycle, every public name at one path,
 a wheel that installs and imports.
 
-The rules (README, "Where things go"): a subpackage's ``__init__`` is its one public face and the only
+The rules (CONTRIBUTING.md, "Where things go"): a subpackage's ``__init__`` is its one public face and the only
 module that imports names to export them; private parts are ``_name.py``; no import cycle, counting the
 imports inside functions too (so none can hide a cycle); every function and class of the public API is
 listed in the ``__all__`` of exactly one public module.

@@ -61,7 +61,7 @@ def test_every_chapter_is_rendered_and_executed(book_build, chapter):
 
 
 def chapter_import_problems(text: str) -> list:
-    """What breaks the chapters' import rule (README, "Where things go") in a MyST chapter's text.
+    """What breaks the chapters' import rule (CONTRIBUTING.md, "Where things go") in a MyST chapter's text.
 
     The rule: the first code cell starts with the chapter's one import line, ``import gravalign
     as ga``; every name of the library is reached through ``ga`` (``ga.lessons.<chapter>`` for

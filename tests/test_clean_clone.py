@@ -87,3 +87,19 @@ def test_solution_keeps_its_last_words():
     text = getattr(solution("kalman-2"), "data", "")
     assert "With the paper's accelerometers every component sits at" in text
     assert "of eq. (3)" in text and "{eq}" not in text
+
+
+def test_ruff_is_clean_from_the_project_root_as_a_user_runs_it(tmp_path):
+    """A bare `ruff check` and `ruff format --check` in the root pass, even after the README's
+    practice command wrote its notebooks there (generated files are excluded, .gitignore'd)."""
+    import shutil
+    import subprocess
+    import sys
+
+    ruff = shutil.which("ruff") or str(pathlib.Path(sys.executable).parent / "ruff")
+    for args in (["check"], ["format", "--check"]):
+        r = subprocess.run([ruff, *args], cwd=ROOT, capture_output=True, text=True)
+        assert r.returncode == 0, (args, r.stdout[-2000:], r.stderr[-500:])
+    gi = (ROOT / ".gitignore").read_text(encoding="utf-8")
+    for written in ("/practice/", "/study.nc", "/my-report/"):
+        assert written in gi

@@ -201,7 +201,7 @@ def fig_errors(t, err, sigma, names, group: str, exp: Experiment | None = None):
 
 
 def _check_series(t, names, group, exp, **arrays):
-    """The arguments of a figure over time checked (README's rules): t (K+1,) real, names a
+    """The arguments of a figure over time checked (USAGE.md's ranges): t (K+1,) real, names a
     sequence of state names, group a known one, each array (K+1, n) real (NaN allowed: the
     sigmas of a run stopped at a breakdown).
     """

@@ -4,7 +4,7 @@ per chapter that turns the library's studies into the chapter's tables (a
 and the numbers have one source.  A chapter imports only ``import gravalign as ga``, in its first
 cell, and reaches its module as ``ga.lessons.<chapter>``.
 
-The rule (README, "Where things go"): a study that a second caller reuses -- another chapter, a
+The rule (CONTRIBUTING.md, "Where things go"): a study that a second caller reuses -- another chapter, a
 test, another module of the library -- lives in its room (:mod:`gravalign.experiments`,
 :mod:`gravalign.realins`, ...), never here; a chapter module keeps only the chapter's own
 computations, the tables and the glue.

@@ -21,7 +21,7 @@ from gravalign.simulation import convergence_study
 from gravalign.table import Table
 from gravalign.units import MGAL
 
-__all__ = ["Claim", "claims", "report_table"]
+__all__ = ["Claim", "claims", "readme_table", "report_table"]
 
 
 @dataclass(frozen=True)
@@ -260,3 +260,20 @@ def report_table(rows) -> Table:
         ("claim of the paper", "this book", "verdict"),
         [(r.claim, r.evidence, f"{r.verdict} ([{r.chapter[:-3]}]({r.chapter}))") for r in rows],
     )
+
+
+def readme_table(claim_list: list) -> str:
+    """The README's table of the paper's claims and this project's verdicts: each claim, its verdict
+    and the chapter of its evidence, from :func:`claims` (a test keeps the README equal to it).
+
+    Parameters
+    ----------
+    claim_list : list of Claim
+
+    Returns
+    -------
+    str
+        Markdown.
+    """
+    rows = [(c.claim, c.verdict, c.chapter.removesuffix(".md")) for c in claim_list]
+    return Table(("the paper's claim", "verdict", "chapter"), rows).markdown()

@@ -24,7 +24,7 @@ from gravalign.units import ARCSEC
 from gravalign.validation import check_choice, check_positive, check_reals
 
 #: allowed attitude-reference sigmas (arcsec) and dwells (min): the aid's SIGMA in [1e-12, 1] rad
-#: and the schedule's dwell in [1e-3, 3.2e7] s (README's ranges table)
+#: and the schedule's dwell in [1e-3, 3.2e7] s (USAGE.md's ranges table)
 SIGMA_ARCSEC_RANGE = (1e-12 / ARCSEC, 1.0 / ARCSEC)
 DWELL_MIN_RANGE = (1e-3 / 60.0, 3.2e7 / 60.0)
 

@@ -60,7 +60,7 @@ def _radii(lat):
 
 
 def _peer_checks(hours, latitude, dt, every, cases, runs):
-    """The peer runs' common arguments checked (README's rules), their step count within the
+    """The peer runs' common arguments checked (USAGE.md's ranges), their step count within the
     budget: ~30 us a step of inu's mechanisation, ``runs`` runs a case, ~40 doubles a step.
     """
     latitude = check_range("latitude", latitude, *RANGES["latitude"])
