@@ -14,6 +14,7 @@ EXTRAS = {
     "dask": "scale",
     "distributed": "scale",
     "jupytext": "book",
+    "jupyterlab": "book",
     "nbformat": "book",
     "myst_nb": "book",
 }

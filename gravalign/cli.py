@@ -267,6 +267,70 @@ def _practice(args):
     return {"files": write_practice(args.out, args.chapter or None)}
 
 
+def lab_command(folder, port: int = 8888, root: bool | None = None) -> tuple[list, dict]:
+    """The JupyterLab command of ``lab``: (argv, environment additions).
+
+    On 127.0.0.1 only, with Jupyter's own random token; ``--allow-root`` only when run as root
+    (containers, CI machines); the repository's Lab settings (``.jupyter``: a MyST file opens as a
+    notebook) through ``JUPYTER_CONFIG_PATH`` when the library runs from a clone.
+
+    Parameters
+    ----------
+    folder : str or path
+        The folder Lab opens.
+    port : int
+        In [1024, 65535].
+    root : bool, optional
+        Running as root (default: the effective user id is 0).
+
+    Returns
+    -------
+    (list of str, dict)
+    """
+    import pathlib
+
+    from gravalign.validation import check_count
+
+    port = check_count("port", port, minimum=1024, maximum=65535)
+    if root is None:
+        root = hasattr(os, "geteuid") and os.geteuid() == 0
+    argv = [sys.executable, "-m", "jupyter", "lab", str(folder), "--ip=127.0.0.1", f"--port={port}"]
+    if root:
+        argv.append("--allow-root")
+    env = {}
+    settings = pathlib.Path(__file__).resolve().parents[1] / ".jupyter"
+    if (settings / "labconfig").is_dir():
+        env["JUPYTER_CONFIG_PATH"] = str(settings)
+    return argv, env
+
+
+def _lab(args):
+    import pathlib
+    import subprocess
+
+    from gravalign.output import check_output_dir
+    from gravalign.validation import check_count
+
+    check_count("port", args.port, minimum=1024, maximum=65535)  # everything checked before anything is written
+    folder = pathlib.Path(args.folder)
+    wrote = []
+    if not folder.exists():
+        check_output_dir(folder, "--folder")  # the practice notebooks, written once; a worked folder is opened as it is
+        from gravalign.lessons.practice import write_practice
+
+        wrote = write_practice(folder, None)
+    elif not folder.is_dir():
+        raise ValueError(f"--folder: {folder} is a file, not a folder")
+    argv, env = lab_command(folder, args.port)
+    if args.print:
+        return {"command": argv, "environment": env, "wrote": wrote}
+    from gravalign._optional import optional_import
+
+    optional_import("jupyterlab", "the lab command")
+    print(f"lab: starting JupyterLab on http://127.0.0.1:{args.port} in {folder} (Ctrl-C stops it)", file=sys.stderr)
+    return {"exit_status": subprocess.call(argv, env={**os.environ, **env})}
+
+
 def estimate_figures(hours, N: int, h: float = 20.0, dims: int = 3, extras: bool = True) -> tuple[float, float]:
     """Estimated time (s) and peak memory (bytes) of the ``figures`` command
     (:func:`gravalign.figures.write_figures` in this process).
@@ -718,6 +782,16 @@ SUBCOMMANDS = {
                     action="store_true", help="run past the time limit (10 min, a sweep 1 h; the estimate is printed)"
                 ),
             ),
+        ],
+    ),
+    "lab": (
+        _lab,
+        "open the practice notebooks (written first if the folder is new) in JupyterLab, on 127.0.0.1 "
+        "with a token, as root too",
+        [
+            ("--folder", dict(default="practice", help="the folder to open (default practice/)")),
+            ("--port", dict(type=int, default=8888, help="port, in [1024, 65535]")),
+            ("--print", dict(action="store_true", help="print the command instead of running it")),
         ],
     ),
     "practice": (
