@@ -46,6 +46,7 @@ sphinx:
     instructor: book/_ext         # GRAVALIGN_INSTRUCTOR=1: the instructor build, exercises without solutions
     reexported_docs: book/_ext    # a package's re-exported constants on the API page, from their #: comments
     plain_attribute_docs: book/_ext  # constants' and properties' docstrings as written (no napoleon "type: text")
+    build_stamp: book/_ext        # a build with no warning stamps _build with its sources' digest (the tests reuse it)
   config:
     # parallel_execute: the heavy chapters first (bench/book_timing.py), so that the last to end is short
     parallel_execute_first: [book/real_ins, book/studies, book/observability, book/kalman, book/report, book/conditioning]
