@@ -50,6 +50,8 @@ sphinx:
   config:
     # parallel_execute: the heavy chapters first (bench/book_timing.py), so that the last to end is short
     parallel_execute_first: [book/real_ins, book/studies, book/observability, book/kalman, book/report, book/conditioning]
+    # seconds each chapter takes on the developers' 2-core machine (cold build of this release), for the ETA
+    parallel_execute_expected: {book/real_ins: 110, book/observability: 41, book/conditioning: 30, book/kalman: 29, book/kalman_explorers: 16, book/studies: 15, book/derivation: 13, book/report: 13, book/model: 5, book/intro: 2}
     html_static_path: [book/_static]   # tables.css: wide tables scroll in the page column, first column sticky
     html_css_files: [tables.css]
     math_numfig: false            # equations keep their own numbers when sphinx-exercise turns numfig on

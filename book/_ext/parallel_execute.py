@@ -61,9 +61,10 @@ def _pending(app, env, docnames):
     return cache, out
 
 
-def _execute(path, notebook, nb_config):
+def _execute(path, notebook, nb_config, doc=""):
     from jupyter_cache.executors.utils import single_nb_execution
 
+    LOGGER.info(f"{doc}: started")
     return single_nb_execution(
         notebook,
         cwd=str(path.parent),
@@ -87,13 +88,31 @@ def execute_pending(app, env, docnames):
     cache, pending = _pending(app, env, sorted(docnames))
     if len(pending) < 2:
         return  # one chapter: myst-nb's own pass is the same
-    LOGGER.info(f"executing {len(pending)} chapters, {workers} at a time: {', '.join(p[0] for p in pending)}")
+    expected = dict(app.config.parallel_execute_expected or {})
+    total = sum(expected.get(p[0], 10.0) for p in pending)
+    LOGGER.info(
+        f"executing {len(pending)} chapters, {workers} at a time: {', '.join(p[0] for p in pending)} "
+        f"(about {total / workers / 60:.1f} min on a 2-core machine like the developers')"
+    )
     t0 = time.perf_counter()
+    done_expected = done_measured = 0.0
+    left = total
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(_execute, path, nb, nb_config): (doc, path, nb, fmt) for doc, path, nb, fmt in pending}
-        for fut in as_completed(futures):
+        futures = {
+            pool.submit(_execute, path, nb, nb_config, doc): (doc, path, nb, fmt) for doc, path, nb, fmt in pending
+        }
+        for n, fut in enumerate(as_completed(futures), start=1):
             doc, path, nb, fmt = futures[fut]
             result = fut.result()
+            exp = expected.get(doc, 10.0)
+            left -= exp
+            done_expected += exp
+            done_measured += result.time or 0.0
+            speed = done_measured / done_expected if done_expected else 1.0  # this machine against the table
+            LOGGER.info(
+                f"{doc}: done in {result.time or 0.0:.1f} s ({n}/{len(pending)} chapters, "
+                f"{time.perf_counter() - t0:.0f} s so far, about {max(left, 0.0) * speed / workers:.0f} s to go)"
+            )
             if result.err is not None:
                 LOGGER.info(f"{doc}: failed in the parallel pass; myst-nb executes it again and reports")
                 continue
@@ -104,12 +123,12 @@ def execute_pending(app, env, docnames):
                 check_validity=False,
                 overwrite=True,
             )
-            LOGGER.info(f"{doc}: executed in {result.time:.1f} s")
     LOGGER.info(f"parallel execution: {time.perf_counter() - t0:.1f} s for {len(pending)} chapters")
 
 
 def setup(app):
     app.add_config_value("parallel_execute_workers", None, "env")
     app.add_config_value("parallel_execute_first", [], "env")
+    app.add_config_value("parallel_execute_expected", {}, "env")
     app.connect("env-before-read-docs", execute_pending)
     return {"parallel_read_safe": True, "parallel_write_safe": True}
