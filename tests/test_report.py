@@ -176,3 +176,20 @@ def test_the_stored_example_regenerates_byte_for_byte_from_its_command(monkeypat
     )
     assert fresh.json() == stored.json()
     assert DesignReport.from_json(fresh.json()).markdown() == fresh.markdown()
+
+
+def test_the_chapters_stored_confirmation_regenerates_byte_for_byte():
+    """The real-INS chapter's Monte Carlo of its robust design (two priors, 100 seeds, 24 h) is what
+    the library gives now."""
+    from importlib import resources
+
+    import gravalign as ga
+    from gravalign.case import Case
+    from gravalign.lessons.real_ins import CONFIRMATION, confirmation_json
+    from gravalign.realins import robust_design
+
+    rb = robust_design(
+        Case(exp=ga.Experiment.paper(), rotation="z180x180:30min", aids=("attitude:1arcsec:mount=5arcsec",))
+    )
+    stored = (resources.files("gravalign.report") / "examples" / CONFIRMATION).read_text("utf-8")
+    assert confirmation_json(rb, executor="processes") == stored

@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from gravalign._params import Experiment
+from gravalign._prior import Prior
 from gravalign.case import Case
 from gravalign.gridmap import shared_pool
 from gravalign.imu_errors import ImuErrors
@@ -66,9 +67,14 @@ __all__ = [
     "plain_answer_numbers",
     "robust_answer",
     "scale_factor_figure",
+    "confirmation_cases",
+    "confirmation_json",
+    "confirmation_numbers",
     "markov_figure",
     "divergence_table",
     "SF_SCHEDULES",
+    "CONFIRMATION",
+    "CONFIRMATION_PRIORS",
 ]
 
 
@@ -804,6 +810,89 @@ def scale_factor_figure(studies: Studies) -> None:
     spread = [np.ptp(t.attitude_sigma) / np.max(t.attitude_sigma) for t in trades.values() if len(t.attitude_sigma)]
     values({"sf_flat_pct": 100 * max(spread)})
     figure("sf_tradeoff", tradeoff_plot(trades))
+
+
+CONFIRMATION = "chapter-robust.json"  #: the stored Monte Carlo of the robust design (gravalign/report/examples)
+CONFIRMATION_PRIORS = {"default": Prior(), "coarse-aligned": Prior(beta=20 * ARCSEC)}  #: its two priors
+
+
+def confirmation_cases(robust) -> dict:
+    """The robust design as stated (reference at its stated sigma, its tie, the 5″ mount, the
+    paper's errors), under the chapter's prior and after a 20-arcsec coarse alignment.
+
+    Parameters
+    ----------
+    robust : gravalign.realins.RobustDesign
+
+    Returns
+    -------
+    dict
+        Prior label -> Case.
+    """
+    from gravalign.aids import Aid
+
+    ref = Aid("attitude", robust.solution.stated_sigma, bias=robust.tie, mount=5 * ARCSEC)
+    exp = Experiment.paper()
+    return {k: Case(exp=exp, rotation="z180x180:30min", aids=(ref,), prior=p) for k, p in CONFIRMATION_PRIORS.items()}
+
+
+def confirmation_json(robust, seeds: int = 100, executor=None) -> str:
+    """The nonlinear Monte Carlo of each of :func:`confirmation_cases` (:func:`gravalign.report.confirm_design`),
+    as the JSON the package stores (:data:`CONFIRMATION`; a test regenerates it byte for byte).
+
+    Parameters
+    ----------
+    robust : gravalign.realins.RobustDesign
+    seeds : int
+    executor : optional
+        As :func:`gravalign.report.confirm_design`.
+
+    Returns
+    -------
+    str
+    """
+    import json
+
+    from gravalign.report import confirm_design
+
+    out = {}
+    for k, case in confirmation_cases(robust).items():
+        mc = confirm_design(case, seeds=seeds, target=1e-6, executor=executor)
+        out[k] = {"case": case.setup(), "monte_carlo": mc.as_dict()}
+    return json.dumps(out, indent=1, sort_keys=True, allow_nan=False) + "\n"
+
+
+def confirmation_numbers(studies: Studies) -> None:
+    """Glue the stored Monte Carlo of the robust design (:data:`CONFIRMATION`): for each prior
+    (``default``, ``coarse``) the verdict (``mc_<prior>_verdict``), NEES of g1..3 (``mc_<prior>_nees1..3``)
+    and the RMS of g3 against its claim (``mc_<prior>_ratio3``); the store is refused if its
+    cases are not this chapter's robust design.
+
+    Parameters
+    ----------
+    studies : Studies
+    """
+    import json
+    from importlib import resources
+
+    _studies(studies)
+    stored = json.loads((resources.files("gravalign.report") / "examples" / CONFIRMATION).read_text("utf-8"))
+    cases = confirmation_cases(studies.robust)
+    out = {}
+    for k, case in cases.items():
+        if k not in stored or stored[k]["case"] != json.loads(json.dumps(case.setup())):
+            raise ValueError(
+                f"the stored Monte Carlo ({CONFIRMATION}) is not of this chapter's robust design ({k} prior): "
+                "regenerate it with gravalign.lessons.real_ins.confirmation_json"
+            )
+        mc = stored[k]["monte_carlo"]
+        key = k.split("-")[0]
+        out[f"mc_{key}_verdict"] = mc["verdict"]
+        for i in range(3):
+            out[f"mc_{key}_nees{i + 1}"] = mc["nees"][i]
+        out[f"mc_{key}_ratio3"] = mc["rms"][2] / mc["claimed_sigma"][2]
+        out["mc_seeds"] = len(mc["seeds"])
+    values(out)
 
 
 def markov_figure(studies: Studies) -> None:
