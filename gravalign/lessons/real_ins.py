@@ -70,6 +70,7 @@ __all__ = [
     "confirmation_cases",
     "confirmation_json",
     "confirmation_numbers",
+    "stored_confirmation",
     "markov_figure",
     "divergence_table",
     "SF_SCHEDULES",
@@ -862,6 +863,16 @@ def confirmation_json(robust, seeds: int = 100, executor=None) -> str:
     return json.dumps(out, indent=1, sort_keys=True, allow_nan=False) + "\n"
 
 
+def stored_confirmation() -> dict:
+    """The stored Monte Carlo of the robust design (:data:`CONFIRMATION`): prior label ->
+    {"case": Case.setup(), "monte_carlo": MonteCarlo.as_dict()} (JSON, never run).
+    """
+    import json
+    from importlib import resources
+
+    return json.loads((resources.files("gravalign.report") / "examples" / CONFIRMATION).read_text("utf-8"))
+
+
 def confirmation_numbers(studies: Studies) -> None:
     """Glue the stored Monte Carlo of the robust design (:data:`CONFIRMATION`): for each prior
     (``default``, ``coarse``) the verdict (``mc_<prior>_verdict``), NEES of g1..3 (``mc_<prior>_nees1..3``)
@@ -873,10 +884,9 @@ def confirmation_numbers(studies: Studies) -> None:
     studies : Studies
     """
     import json
-    from importlib import resources
 
     _studies(studies)
-    stored = json.loads((resources.files("gravalign.report") / "examples" / CONFIRMATION).read_text("utf-8"))
+    stored = stored_confirmation()
     cases = confirmation_cases(studies.robust)
     out = {}
     for k, case in cases.items():

@@ -21,7 +21,7 @@ from gravalign.simulation import convergence_study
 from gravalign.table import Table
 from gravalign.units import MGAL
 
-__all__ = ["Claim", "claims", "readme_table", "report_table"]
+__all__ = ["Claim", "claims", "confirmation_verdicts", "readme_table", "report_table"]
 
 
 @dataclass(frozen=True)
@@ -277,3 +277,15 @@ def readme_table(claim_list: list) -> str:
     """
     rows = [(c.claim, c.verdict, c.chapter.removesuffix(".md")) for c in claim_list]
     return Table(("the paper's claim", "verdict", "chapter"), rows).markdown()
+
+
+def confirmation_verdicts() -> None:
+    """Glue the verdicts of the real-INS chapter's stored Monte Carlo of its robust design for this
+    page: ``rc_coarse_verdict`` and ``rc_default_verdict`` (Markdown; the chapter checks the store
+    against its design, :func:`gravalign.lessons.real_ins.confirmation_numbers`).
+    """
+    from gravalign.lessons.real_ins import stored_confirmation
+    from gravalign.lessons.show import values
+
+    st = stored_confirmation()
+    values({f"rc_{k.split('-')[0]}_verdict": v["monte_carlo"]["verdict"] for k, v in st.items()})
