@@ -888,7 +888,6 @@ def confirmation_numbers(studies: Studies) -> None:
     _studies(studies)
     stored = stored_confirmation()
     cases = confirmation_cases(studies.robust)
-    out = {}
     for k, case in cases.items():
         if k not in stored or stored[k]["case"] != json.loads(json.dumps(case.setup())):
             raise ValueError(
@@ -897,12 +896,16 @@ def confirmation_numbers(studies: Studies) -> None:
             )
         mc = stored[k]["monte_carlo"]
         key = k.split("-")[0]
-        out[f"mc_{key}_verdict"] = mc["verdict"]
-        for i in range(3):
-            out[f"mc_{key}_nees{i + 1}"] = mc["nees"][i]
-        out[f"mc_{key}_ratio3"] = mc["rms"][2] / mc["claimed_sigma"][2]
-        out["mc_seeds"] = len(mc["seeds"])
-    values(out)
+        values(
+            {
+                f"mc_{key}_verdict": mc["verdict"],
+                f"mc_{key}_nees1": mc["nees"][0],
+                f"mc_{key}_nees2": mc["nees"][1],
+                f"mc_{key}_nees3": mc["nees"][2],
+                f"mc_{key}_ratio3": mc["rms"][2] / mc["claimed_sigma"][2],
+                "mc_seeds": len(mc["seeds"]),
+            }
+        )
 
 
 def markov_figure(studies: Studies) -> None:
