@@ -403,6 +403,8 @@ def _figures(args):
         if not started:
             started.append(True)
             _announce("figures", est)
+        if line.startswith("estimated "):  # the gallery's own, cruder one: one estimate is said
+            return
         print(line, file=sys.stderr, flush=True)
 
     files = write_figures(
@@ -546,7 +548,6 @@ def _sweep(args):
             f"over the {current_time_limit():g}-s budget: {FORCE_HINT}, run it on more workers, or on "
             "a smaller grid"
         )
-    _announce(f"sweep of {grid.size} points", est)
     print(f"sweep: {grid.size} points, estimated {est:.3g} s serially on this machine", file=sys.stderr, flush=True)
     ds = run_study(
         args.study,
