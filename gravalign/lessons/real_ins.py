@@ -903,9 +903,9 @@ def confirmation_numbers(studies: Studies) -> None:
                 f"mc_{key}_nees2": mc["nees"][1],
                 f"mc_{key}_nees3": mc["nees"][2],
                 f"mc_{key}_ratio3": mc["rms"][2] / mc["claimed_sigma"][2],
-                "mc_seeds": len(mc["seeds"]),
             }
         )
+    values({"mc_seeds": min(len(stored[k]["monte_carlo"]["seeds"]) for k in cases)})
 
 
 def markov_figure(studies: Studies) -> None:
