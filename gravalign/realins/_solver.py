@@ -434,6 +434,26 @@ def solve_attitude_sigma(
     x0 = min(max(math.log(guess), lo_x), hi_x)
     f0 = F(x0)
     floor = None
+
+    def finish(root, stated, inside, outside):
+        return _finish(
+            root,
+            stated,
+            inside,
+            outside,
+            floor,
+            sig,
+            nominal,
+            solved,
+            setup,
+            common,
+            counter,
+            t0,
+            attribute,
+            headroom,
+            mp,
+        )
+
     if f0 > 0:  # too poor: first ask whether any reference does it
         floor = check(SIGMA_MIN)
         if not floor.meets:
@@ -472,68 +492,17 @@ def solve_attitude_sigma(
                 + _floor_words(src, what, comp, nominal.sources()),
             )
     elif x0 == hi_x:
-        return _finish(
-            SIGMA_MAX,
-            SIGMA_MAX,
-            None,
-            None,
-            floor,
-            sig,
-            check,
-            nominal,
-            solved,
-            setup,
-            common,
-            counter,
-            t0,
-            attribute,
-            headroom,
-            mp,
-        )
+        return finish(SIGMA_MAX, SIGMA_MAX, None, None)
     pts, met_at_max = _bracket(F, sig, target, x0, f0, floor is not None, lo_x, hi_x)
     if met_at_max:
-        return _finish(
-            SIGMA_MAX,
-            SIGMA_MAX,
-            None,
-            None,
-            floor,
-            sig,
-            check,
-            nominal,
-            solved,
-            setup,
-            common,
-            counter,
-            t0,
-            attribute,
-            headroom,
-            mp,
-        )
+        return finish(SIGMA_MAX, SIGMA_MAX, None, None)
     a = max(x for x, f in pts if f <= 0)
     b = min(x for x, f in pts if f > 0)
     brentq(F, a, b, xtol=rtol, rtol=4 * np.finfo(float).eps, maxiter=100)
     # brentq stops with a bracket narrower than xtol: its largest run that meets is the root
     root = max(k for k, g in cache.items() if max(g) <= target)
     inside, outside = check(root * 0.99), check(root * 1.01)
-    return _finish(
-        root,
-        round_down(root),
-        inside,
-        outside,
-        floor,
-        sig,
-        check,
-        nominal,
-        solved,
-        setup,
-        common,
-        counter,
-        t0,
-        attribute,
-        headroom,
-        mp,
-    )
+    return finish(root, round_down(root), inside, outside)
 
 
 def _finish(
@@ -543,7 +512,6 @@ def _finish(
     outside,
     floor,
     sig,
-    check,
     nominal,
     solved,
     setup,
