@@ -15,6 +15,7 @@ import argparse
 import pathlib
 import time
 
+from gravalign.case import _RUNS
 from gravalign.realins import monte_carlo_cost, monte_carlo_point
 from gravalign.report import datasheet_case, design_report, load_datasheet
 
@@ -23,6 +24,7 @@ SHEET = pathlib.Path(__file__).resolve().parents[1] / "gravalign" / "report" / "
 
 def main(seeds: int) -> None:
     ds = load_datasheet(SHEET)
+    _RUNS.clear()
     t = time.perf_counter()
     r0 = design_report(ds, 45.0, seeds=0)
     t_solve = time.perf_counter() - t
@@ -35,6 +37,7 @@ def main(seeds: int) -> None:
     t_seed = time.perf_counter() - t
     est = monte_carlo_cost(case)
     print(f"one 24-h seed: {t_seed:.2f} s; estimate {est:.2f} s (measured/estimated {t_seed / est:.2f})")
+    _RUNS.clear()  # the kept runs of the first report would make the second one look faster
     t = time.perf_counter()
     r = design_report(ds, 45.0, seeds=seeds, executor="processes")
     t_all = time.perf_counter() - t
