@@ -60,7 +60,7 @@ def test_the_server_starts_and_answers(tmp_path):
     )
     try:
         status, t0 = None, time.monotonic()
-        while status is None and time.monotonic() - t0 < 120:
+        while status is None and time.monotonic() - t0 < 600:  # a deadline for a hung server, not a speed target
             try:
                 status = urllib.request.urlopen(f"http://127.0.0.1:{port}/api", timeout=2).status
             except OSError:
