@@ -580,7 +580,7 @@ def design_solutions(studies: Studies):
 
 def sensitivity_figure(studies: Studies) -> None:
     """Glue the figure ``sensitivity`` and the bars the prose names: ``sf_per_ppm``, ``tie_gh``,
-    ``gm_g3``, ``tide_bias_v``, ``tide_bias_h``, ``arw_gh`` (mGal), ``tie_closed`` (the
+    ``tide_bias_v``, ``tide_bias_h`` (mGal), ``tie_closed`` (the
     closed form of a 0.1″ tie, mGal), ``sf_needed_ppm`` (the accelerometer scale factor the target
     allows, ppm) and ``sens_words`` (:meth:`gravalign.realins.Sensitivity.words`).
 
@@ -600,10 +600,8 @@ def sensitivity_figure(studies: Studies) -> None:
             "sf_per_ppm": sens.bar("accel_sf").sigma_v / MGAL,
             "tie_gh": sens.bar("tie").sigma_h / MGAL,
             "tie_closed": deflection_mgal(0.1, exp=studies.exp),
-            "gm_g3": sens.bar("gnss_markov").sigma_v / MGAL,
             "tide_bias_v": sens.bar("tide").bias_v / MGAL,
             "tide_bias_h": sens.bar("tide").bias_h / MGAL,
-            "arw_gh": sens.bar("arw").sigma_h / MGAL,
             # sigma(g3) >= F3 sigma(S) (the bar is at 1 ppm): the scale factor the target needs, ppm
             "sf_needed_ppm": sens.target / sens.bar("accel_sf").sigma_v,
             "sens_words": sens.words(),

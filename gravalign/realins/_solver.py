@@ -50,7 +50,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -553,7 +553,7 @@ def _finish(
         runs=counter["runs"],
         seconds=time.perf_counter() - t0,
     )
-    return _replace_dc(sol, note=_note(sol))
+    return replace(sol, note=_note(sol))
 
 
 def _note(sol: DesignSolution) -> str:
@@ -576,12 +576,6 @@ def _note(sol: DesignSolution) -> str:
     if sol.attitude_sigma == SIGMA_MAX and any(sol.prior_limited.values()):
         txt += " -- so the answer rests on the prior, not on the data"
     return txt
-
-
-def _replace_dc(obj, **changes):
-    from dataclasses import replace as dc_replace
-
-    return dc_replace(obj, **changes)
 
 
 def _limit(room: dict) -> tuple:
@@ -692,7 +686,7 @@ def _prior_words(lim: dict) -> str:
 
 def _without(args):
     case, src = args
-    return tuple(float(x) for x in case.scaled({src: REMOVED}).run().sigma_g)
+    return _at_factor((case, src, REMOVED))
 
 
 def _decide(case: Case, comp: str, attribute: bool, mp, counter) -> dict:
@@ -887,10 +881,8 @@ def largest_source(case: Case, source: str, target: float = 1e-6, rtol: float = 
 
 def replace_aid(aid, source: str, value: float):
     """``aid`` with the field of ``source`` (tie, mount, markov) set to ``value``."""
-    from dataclasses import replace as dc_replace
-
     attr = {"tie": "bias", "mount": "mount", "markov": "markov"}[source]
-    return dc_replace(aid, **{attr: value})
+    return replace(aid, **{attr: value})
 
 
 def tradeoff(
